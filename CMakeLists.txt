@@ -13,6 +13,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(OHBY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(OHBY_WERROR "Treat compiler warnings as errors" OFF)
 option(OHBY_BUILD_TESTS "Build the test suite" ON)
+option(OHBY_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang; implies ASan+UBSan)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
@@ -33,9 +34,23 @@ if(OHBY_SANITIZE)
   target_link_options(ohby_options INTERFACE -fsanitize=address,undefined)
 endif()
 
+if(OHBY_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "OHBY_FUZZ needs clang: configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Every library object is instrumented for coverage and checked; only the fuzz executables
+  # link libFuzzer's main (tests/fuzz/CMakeLists.txt adds -fsanitize=fuzzer to them).
+  target_compile_options(ohby_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                                                -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g)
+  target_link_options(ohby_options INTERFACE -fsanitize=address,undefined)
+endif()
+
 add_subdirectory(lib)
 add_subdirectory(tools)
 if(OHBY_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(OHBY_FUZZ AND EXISTS ${PROJECT_SOURCE_DIR}/tests/fuzz/CMakeLists.txt)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -25,9 +25,12 @@ foreach(dir IN LISTS unit_dirs)
   endif()
 endforeach()
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
-  add_subdirectory(cli)
-endif()
+# CLI cases (cli/), browser rendering tests (browser/), fault-injection tests (faults/).
+foreach(sub cli browser faults)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()
 
 # Benchmarks (run by `make -f Makefile.examples bench`, not by ctest).
 file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
