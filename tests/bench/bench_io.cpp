@@ -101,7 +101,8 @@ double baseline_s(const std::string& path, std::size_t& lines) {
 }
 
 template <class T>
-void bench(const char* type, std::size_t n, io::Format fmt, const std::string& path) {
+void bench(const char* type, std::size_t n, io::Format fmt, const std::string& path, const char* only) {
+    if (only && std::string(only) != std::string(type) + "/" + std::string(io::format_name(fmt))) return;
     // Write.
     auto t0 = Clock::now();
     {
@@ -140,16 +141,18 @@ void bench(const char* type, std::size_t n, io::Format fmt, const std::string& p
 }  // namespace
 
 int main(int argc, char** argv) {
+    // usage: bench_io [RECORDS [TYPE/FORMAT]], e.g. `bench_io 200000 imu/csv` runs one row.
     std::size_t n = argc > 1 ? std::strtoul(argv[1], nullptr, 10) : 1000000;
+    const char* only = argc > 2 ? argv[2] : nullptr;
     std::string path = fmt::format("/tmp/ohby-bench-io-{}", ::getpid());
     std::printf("bench_io: %zu records per run; rates in records/s; 'x baseline' = time of write+read\n"
                 "over time of reading the same file and counting its newlines\n", n);
     std::printf("%-9s %-6s %9s %9s %9s %8s\n", "type", "format", "write", "read", "read+write", "x baseline");
     for (io::Format f : {io::Format::csv, io::Format::jsonl}) {
-        bench<rec::Imu>("imu", n, f, path);
-        bench<rec::Gps>("gps", n, f, path);
-        bench<rec::Nav>("nav", n, f, path);
-        bench<rec::Waypoint>("waypoint", n, f, path);
+        bench<rec::Imu>("imu", n, f, path, only);
+        bench<rec::Gps>("gps", n, f, path, only);
+        bench<rec::Nav>("nav", n, f, path, only);
+        bench<rec::Waypoint>("waypoint", n, f, path, only);
     }
     std::remove(path.c_str());
     return 0;

@@ -80,10 +80,28 @@ const long double pow10_ld[28] = {1e0L,  1e1L,  1e2L,  1e3L,  1e4L,  1e5L,  1e6L
                                   1e10L, 1e11L, 1e12L, 1e13L, 1e14L, 1e15L, 1e16L, 1e17L, 1e18L, 1e19L,
                                   1e20L, 1e21L, 1e22L, 1e23L, 1e24L, 1e25L, 1e26L, 1e27L};
 
+/// 10^e as long double: exact for 0..27, the correctly rounded 1/10^-e for -27..-1, powl beyond.
+/// Tabulated once for |e| <= 400 (every exponent a double divided by a wire scale needs, with
+/// 19 digits of shift to spare): powl took 40% of a nav encoder's time on static-IMU streams,
+/// whose tiny velocities and angles have exponents past 27.
 long double pow10_of(int e) {
-    if (e >= 0 && e <= 27) return pow10_ld[e];
-    const unsigned neg = static_cast<unsigned>(-static_cast<long>(e));
-    if (e < 0 && neg <= 27u) return 1.0L / pow10_ld[neg];
+    constexpr int kMax = 400;
+    struct Table {
+        long double v[2 * kMax + 1];
+        Table() {
+            for (int i = -kMax; i <= kMax; ++i) {
+                if (i >= 0 && i <= 27) {
+                    v[i + kMax] = pow10_ld[i];
+                } else if (i < 0 && i >= -27) {
+                    v[i + kMax] = 1.0L / pow10_ld[-i];
+                } else {
+                    v[i + kMax] = std::pow(10.0L, static_cast<long double>(i));
+                }
+            }
+        }
+    };
+    static const Table table;
+    if (e >= -kMax && e <= kMax) return table.v[e + kMax];
     return std::pow(10.0L, static_cast<long double>(e));
 }
 
