@@ -25,8 +25,8 @@ foreach(dir IN LISTS unit_dirs)
   endif()
 endforeach()
 
-# CLI cases (cli/), browser rendering tests (browser/), fault-injection tests (faults/).
-foreach(sub cli browser faults)
+# CLI cases (cli/), browser rendering (browser/), fault injection (faults/), MAVLink interop (interop/).
+foreach(sub cli browser faults interop)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()
