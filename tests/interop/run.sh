@@ -4,7 +4,7 @@
 # usage: run.sh TOOLS_DIR   (needs `npm ci` in tests/interop first: make -f Makefile.examples deps does it)
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-tools=$1
+tools=$(cd "$1" && pwd)
 if [ ! -d "$here/node_modules/node-mavlink" ]; then
   echo "node-mavlink is not installed: run 'npm ci' in $here (make -f Makefile.examples deps does)" >&2
   exit 1
