@@ -12,11 +12,17 @@ fi
 tmp=$(mktemp -d /tmp/ohby-interop-XXXXXX)
 trap 'kill $VPID 2>/dev/null || true; rm -rf "$tmp"' EXIT
 cd "$tmp"
-node "$here/vehicle.mjs" --port-file port --log vehicle.log --serve "$here/served.json" --max-run-s 60 2>vehicle.err &
-VPID=$!
-for _ in $(seq 200); do [ -s port ] && break; sleep 0.05; done
-[ -s port ] || { echo "node vehicle did not start:" >&2; cat vehicle.err >&2; exit 1; }
-mu() { timeout 30 "$tools/mission-upload" --link "udp:127.0.0.1:$(cat port)" "$@"; }
+# start_vehicle NAME ARGS...: node-mavlink vehicle on a free port, written to NAME.port
+start_vehicle() {
+  local name=$1; shift
+  node "$here/vehicle.mjs" --port-file "$name.port" --log "$name.log" --max-run-s 60 "$@" 2>"$name.err" &
+  VPID=$!
+  for _ in $(seq 200); do [ -s "$name.port" ] && break; sleep 0.05; done
+  [ -s "$name.port" ] || { echo "node vehicle did not start:" >&2; cat "$name.err" >&2; exit 1; }
+  PORT=$(cat "$name.port")
+}
+mu() { timeout 30 "$tools/mission-upload" --link "udp:127.0.0.1:$PORT" "$@"; }
+start_vehicle vehicle --serve "$here/served.json"
 mission=$here/../cli/mission-upload/square.jsonl
 
 # 1. ohby downloads the mission node-mavlink serves.
@@ -32,4 +38,21 @@ mu continue
 mu cancel --rtl
 python3 "$here/check.py" commands vehicle.log 300 193:0 193:1 193:0 20
 grep -q '"event":"cleared","mission_type":0' vehicle.log
-echo "ok interop: download, start, stop, continue, cancel --rtl against node-mavlink"
+kill $VPID
+
+# 4. MAVLink 2 signing both ways: node-mavlink signs its frames and checks ours.
+python3 -c 'import secrets; print(secrets.token_hex(32))' > key.hex
+python3 -c 'import secrets; print(secrets.token_hex(32))' > other.hex
+start_vehicle signed --signing-key key.hex
+mu --signing-key key.hex --require-signing start -i "$mission"
+python3 "$here/check.py" upload "$mission" signed.log
+if grep -q '"event":"rejected"' signed.log; then echo "FAIL node-mavlink rejected a frame ohby signed" >&2; exit 1; fi
+# a wrong key: the vehicle ignores us and we refuse its frames, so no heartbeat is heard (69)
+set +e
+mu --signing-key other.hex --require-signing --heartbeat-timeout-ms 1000 download > /dev/null 2> wrong.err
+status=$?
+set -e
+[ $status -eq 69 ] || { echo "FAIL wrong signing key: exit $status, expected 69" >&2; cat wrong.err >&2; exit 1; }
+grep -q '"event":"rejected","reason":"bad signature"' signed.log || { echo "FAIL vehicle did not see a bad signature" >&2; exit 1; }
+echo "ok signing: signed upload accepted both ways; a wrong key is refused (69)"
+echo "ok interop: download, start, stop, continue, cancel --rtl, signing against node-mavlink"

@@ -3,6 +3,7 @@
 // interoperability test of ohby's mission-upload (tests/interop/run.sh).
 //
 // usage: node vehicle.mjs --port-file FILE --log FILE [--serve ITEMS.json] [--max-run-s S]
+//                         [--signing-key HEXFILE]
 //
 // Listens on UDP 127.0.0.1 (a free port, written to --port-file), answers the last peer it heard,
 // and speaks the vehicle side of the MAVLink mission protocol (mission, fence and rally types):
@@ -12,11 +13,13 @@
 // ACCEPTED). It sends HEARTBEAT, MISSION_CURRENT and GLOBAL_POSITION_INT at 2 Hz. --serve preloads
 // the mission (type 0) from a JSON list of MISSION_ITEM_INT fields. Every completed upload,
 // command and clear is logged as one JSON line to --log, so the test can check what arrived.
+// With --signing-key (a file of 64 hex digits) it signs what it sends (link id 1, see sign()) and ignores frames whose signature does not match (counted
+// in the log as rejected), as a vehicle with MAVLink 2 signing enforced does.
 import dgram from 'node:dgram';
 import fs from 'node:fs';
 import { PassThrough } from 'node:stream';
 import {
-  MavLinkPacketSplitter, MavLinkPacketParser, MavLinkProtocolV2, minimal, common,
+  MavLinkPacketSplitter, MavLinkPacketParser, MavLinkProtocolV2, MavLinkPacketSignature, minimal, common,
 } from 'node-mavlink';
 
 const args = Object.fromEntries(process.argv.slice(2).reduce((acc, a, i, all) => {
@@ -27,14 +30,35 @@ const log = (rec) => fs.appendFileSync(args.log, JSON.stringify(rec) + '\n');
 
 const REGISTRY = { ...minimal.REGISTRY, ...common.REGISTRY };
 const SYSID = 1, COMPID = 1;
-const protocol = new MavLinkProtocolV2(SYSID, COMPID);
+const key = args['signing-key']
+  ? Buffer.from(fs.readFileSync(args['signing-key'], 'utf8').trim(), 'hex') : null;
+const protocol = new MavLinkProtocolV2(SYSID, COMPID, key ? MavLinkProtocolV2.IFLAG_SIGNED : 0);
 let seqOut = 0;
 let peer = null;
 const sock = dgram.createSocket('udp4');
 
+// Signs a serialized frame with node-mavlink's MavLinkPacketSignature (its SHA-256 signature
+// over key + frame + link id + timestamp). The timestamp is ours: node-mavlink's own
+// MavLinkProtocolV2.sign stamps Date.now() in 10 us units without the spec's "+1 for every
+// message", so two frames sent in one millisecond carry the same timestamp, and a receiver that
+// enforces the replay rule as the MAVLink C library does (a timestamp not greater than the
+// stream's last is a replay) drops the second (found by this test: the MISSION_ACK that follows a
+// MISSION_CURRENT in the same millisecond was lost and the upload timed out).
+let lastStamp = 0;
+function sign(buf) {
+  const out = Buffer.concat([buf, Buffer.alloc(MavLinkPacketSignature.SIGNATURE_LENGTH)]);
+  const s = new MavLinkPacketSignature(out);
+  lastStamp = Math.max(lastStamp + 1, (Date.now() - MavLinkProtocolV2.SIGNATURE_START_TIME) * 100);
+  s.linkId = 1;
+  s.timestamp = lastStamp;
+  s.signature = s.calculate(key);
+  return out;
+}
+
 function send(msg) {
   if (!peer) return;
-  const buf = protocol.serialize(msg, seqOut);
+  let buf = protocol.serialize(msg, seqOut);
+  if (key) buf = sign(buf);
   seqOut = (seqOut + 1) & 255;
   sock.send(buf, peer.port, peer.address);
 }
@@ -76,7 +100,12 @@ function sendItem(type, seq) {
   send(m);
 }
 
+let rejected = 0;
 function handle(packet) {
+  if (key && !(packet.signature && packet.signature.matches(key))) {
+    if (rejected++ === 0) log({ event: 'rejected', reason: packet.signature ? 'bad signature' : 'unsigned' });
+    return;
+  }
   const clazz = REGISTRY[packet.header.msgid];
   if (!clazz) return;
   const d = packet.protocol.data(packet.payload, clazz);

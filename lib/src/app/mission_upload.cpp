@@ -127,10 +127,11 @@ public:
         if (!client_) return;
         const auto& s = client_->stats();
         const auto& c = conn_->stats();
-        report_.info(fmt::format("link: {} frames sent, {} accepted, {} refused unsigned, {} bad signature; "
-                                 "{} resends, {} duplicates ignored, {} NACKs tolerated",
+        report_.info(fmt::format("link: {} frames sent, {} accepted, {} refused unsigned, {} bad signature, "
+                                 "{} replayed or stale timestamp; {} resends, {} duplicates ignored, "
+                                 "{} NACKs tolerated",
                                  c.frames_sent, c.frames_accepted, c.rejected_unsigned, c.rejected_bad_signature,
-                                 s.resends, s.duplicates_ignored, s.nacks_tolerated));
+                                 c.rejected_timestamp, s.resends, s.duplicates_ignored, s.nacks_tolerated));
     }
 
     /// Uploads and verifies by download and compare.
