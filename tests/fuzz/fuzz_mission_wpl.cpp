@@ -1,0 +1,7 @@
+// libFuzzer target: mission import of QGC WPL 110 (mission::import_mission), then export of
+// what was read to every interchange format.
+#include "fuzz_mission.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    return ohby::fuzz::run_mission_import(data, size, ohby::mission::Interchange::wpl);
+}
