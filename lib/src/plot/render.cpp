@@ -1,0 +1,969 @@
+// Scene::render: the SVG document (top view, side view, error and bias panels, legends).
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <utility>
+
+#include <fmt/format.h>
+
+#include "ohby/core/error.hpp"
+#include "ohby/core/units.hpp"
+#include "ohby/geo/wgs84.hpp"
+#include "ohby/plot/svg.hpp"
+#include "scene_impl.hpp"
+
+namespace ohby::plot {
+
+namespace {
+
+using XY = std::pair<double, double>;
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+template <typename... T>
+void put(std::string& o, fmt::format_string<T...> f, T&&... args) {
+    fmt::format_to(std::back_inserter(o), f, std::forward<T>(args)...);
+}
+
+constexpr const char* red = "#d62728";
+constexpr const char* green = "#2ca02c";
+constexpr const char* blue = "#1f77b4";
+constexpr const char* purple = "#9467bd";
+constexpr const char* grey = "#7f7f7f";
+constexpr const char* black = "#000000";
+constexpr const char* others[] = {"#8c564b", "#e377c2", "#bcbd22", "#17becf", "#ff7f0e"};
+
+/// How a layer is drawn and named in the legend.
+struct Style {
+    std::string colour;
+    std::string dash;  ///< stroke-dasharray, empty for solid
+    double width = 1.5;
+    std::string label;
+};
+
+int source_rank(const std::string& s) {
+    if (s == "truth") return 0;
+    if (s == "reference") return 1;
+    if (s == "ins") return 3;
+    if (s == "kf") return 4;
+    if (s == "smoother") return 5;
+    return 2;
+}
+
+Style nav_style(const std::string& s, int& other_no) {
+    if (s == "truth") return {black, "6 3", 1.5, "truth"};
+    if (s == "reference") return {grey, "2 2", 1.5, "reference"};
+    if (s == "ins") return {red, "", 1.5, "INS (ins)"};
+    if (s == "kf") return {blue, "", 1.5, "filter (kf)"};
+    if (s == "smoother") return {purple, "", 1.5, "smoother"};
+    return {others[other_no++ % 5], "", 1.5, s};
+}
+
+std::string stroke(const Style& s) {
+    std::string a = fmt::format("fill=\"none\" stroke=\"{}\" stroke-width=\"{}\" stroke-linejoin=\"round\" stroke-linecap=\"round\"",
+                                s.colour, px(s.width));
+    if (!s.dash.empty()) a += fmt::format(" stroke-dasharray=\"{}\"", s.dash);
+    return a;
+}
+
+/// Polylines through the finite points (a run is cut at a non-finite one); points that round to
+/// the same 0.1 px as the previous one are dropped.
+void polyline(std::string& o, const std::vector<XY>& pts, const std::string& attrs) {
+    std::string buf, last;
+    int n = 0;
+    auto flush = [&] {
+        if (n == 1) buf += " " + last;
+        if (n >= 1) put(o, "<polyline points=\"{}\" {}/>\n", buf, attrs);
+        buf.clear();
+        last.clear();
+        n = 0;
+    };
+    for (const auto& [x, y] : pts) {
+        if (!std::isfinite(x) || !std::isfinite(y)) {
+            flush();
+            continue;
+        }
+        std::string s = px(x) + "," + px(y);
+        if (s == last) continue;
+        if (n) buf += ' ';
+        buf += s;
+        last = std::move(s);
+        ++n;
+    }
+    flush();
+}
+
+void dots(std::string& o, const std::vector<XY>& pts, double r, const char* colour) {
+    std::string last;
+    for (const auto& [x, y] : pts) {
+        if (!std::isfinite(x) || !std::isfinite(y)) continue;
+        std::string s = px(x) + "," + px(y);
+        if (s == last) continue;
+        put(o, "<circle cx=\"{}\" cy=\"{}\" r=\"{}\" fill=\"{}\"/>\n", px(x), px(y), px(r), colour);
+        last = std::move(s);
+    }
+}
+
+struct Box {
+    double x = 0, y = 0, w = 0, h = 0;
+};
+
+/// A linear map from data values [v0, v1] to pixels [p0, p1].
+struct Lin {
+    double v0 = 0, v1 = 1, p0 = 0, p1 = 1;
+    double operator()(double v) const { return p0 + (v - v0) * (p1 - p0) / (v1 - v0); }
+};
+
+void pad_range(double& lo, double& hi, double frac, double min_span) {
+    if (!(hi >= lo)) {
+        lo = -1;
+        hi = 1;
+    }
+    if (hi - lo < min_span) {
+        const double c = 0.5 * (lo + hi);
+        lo = c - 0.5 * min_span;
+        hi = c + 0.5 * min_span;
+    }
+    const double p = (hi - lo) * frac;
+    lo -= p;
+    hi += p;
+}
+
+void clip_path(std::string& o, const std::string& id, const Box& b) {
+    put(o, "<clipPath id=\"{}\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/></clipPath>\n", id, px(b.x), px(b.y),
+        px(b.w), px(b.h));
+}
+
+void frame(std::string& o, const Box& b) {
+    put(o, "<rect class=\"frame\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#555555\"/>\n", px(b.x),
+        px(b.y), px(b.w), px(b.h));
+}
+
+/// Grid, ticks, tick labels and axis titles of a Cartesian panel.
+void axes(std::string& o, const Box& b, const Lin& X, const Lin& Y, bool x_labels, const std::string& x_title,
+          const std::string& y_title, int nx, int ny) {
+    put(o, "<g class=\"axes\">\n");
+    put(o, "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"#ffffff\"/>\n", px(b.x), px(b.y), px(b.w), px(b.h));
+    const double xs = nice_step(X.v1 - X.v0, nx), ys = nice_step(Y.v1 - Y.v0, ny);
+    for (double v : ticks(X.v0, X.v1, xs)) {
+        const double x = X(v);
+        put(o, "<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\" stroke=\"#e3e3e3\"/>\n", px(x), px(b.y), px(b.y + b.h));
+        if (x_labels) {
+            put(o, "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"11\">{}</text>\n", px(x), px(b.y + b.h + 14),
+                tick_label(v, xs));
+        }
+    }
+    for (double v : ticks(Y.v0, Y.v1, ys)) {
+        const double y = Y(v);
+        put(o, "<line x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\" stroke=\"#e3e3e3\"/>\n", px(b.x), px(y), px(b.x + b.w));
+        put(o, "<text x=\"{}\" y=\"{}\" text-anchor=\"end\" font-size=\"11\">{}</text>\n", px(b.x - 5), px(y + 4),
+            tick_label(v, ys));
+    }
+    if (!x_title.empty()) {
+        put(o, "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", px(b.x + b.w / 2), px(b.y + b.h + 32),
+            xml_escape(x_title));
+    }
+    if (!y_title.empty()) {
+        const double x = b.x - 56, y = b.y + b.h / 2;
+        put(o, "<text x=\"{0}\" y=\"{1}\" text-anchor=\"middle\" transform=\"rotate(-90 {0} {1})\">{2}</text>\n", px(x),
+            px(y), xml_escape(y_title));
+    }
+    put(o, "</g>\n");
+}
+
+/// One legend line: the layer's id, its label and how its symbol is drawn.
+struct Entry {
+    enum class Kind { line, dot, area, numbered };
+    std::string layer;
+    std::string label;
+    Kind kind = Kind::line;
+    Style style;
+    double opacity = 1.0;
+};
+
+void legend(std::string& o, const std::string& id, double x, double y, const std::vector<Entry>& entries) {
+    if (entries.empty()) return;
+    const double row = 20, h = row * double(entries.size()) + 10;
+    put(o, "<g id=\"{}\">\n", id);
+    put(o, "<rect x=\"{}\" y=\"{}\" width=\"176\" height=\"{}\" fill=\"#ffffff\" stroke=\"#bbbbbb\"/>\n", px(x), px(y), px(h));
+    double yy = y + 15;
+    for (const Entry& e : entries) {
+        put(o, "<g class=\"legend-entry\" data-layer=\"{}\">", e.layer);
+        const double sx = x + 8, sy = yy;
+        switch (e.kind) {
+            case Entry::Kind::line:
+                put(o, "<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" {}/>", px(sx), px(sy), px(sx + 26), px(sy),
+                    stroke(e.style));
+                break;
+            case Entry::Kind::dot:
+                put(o, "<circle cx=\"{}\" cy=\"{}\" r=\"3\" fill=\"{}\"/>", px(sx + 13), px(sy), e.style.colour);
+                break;
+            case Entry::Kind::area:
+                put(o, "<rect x=\"{}\" y=\"{}\" width=\"26\" height=\"12\" fill=\"{}\" fill-opacity=\"{}\" stroke=\"{}\"/>",
+                    px(sx), px(sy - 6), e.style.colour, px(e.opacity), e.style.colour);
+                break;
+            case Entry::Kind::numbered:
+                put(o, "<circle cx=\"{}\" cy=\"{}\" r=\"7\" fill=\"{}\"/>", px(sx + 13), px(sy), e.style.colour);
+                put(o, "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"9\" fill=\"#ffffff\">1</text>",
+                    px(sx + 13), px(sy + 3));
+                break;
+        }
+        put(o, "<text x=\"{}\" y=\"{}\" font-size=\"12\">{}</text></g>\n", px(sx + 34), px(sy + 4), xml_escape(e.label));
+        yy += row;
+    }
+    put(o, "</g>\n");
+}
+
+bool inside(const std::vector<XY>& poly, double x, double y) {
+    bool in = false;
+    for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+        const auto [xi, yi] = poly[i];
+        const auto [xj, yj] = poly[j];
+        if ((yi > y) != (yj > y) && x < (xj - xi) * (y - yi) / (yj - yi) + xi) in = !in;
+    }
+    return in;
+}
+
+/// A horizontal shape in the plane (e, n) [m]: polygons and/or a disc, with its vertical extent.
+struct PlaneShape {
+    std::vector<std::vector<XY>> polys;
+    bool disc = false;
+    XY centre{0, 0};
+    double radius_m = 0;
+    double bottom_m = -inf, top_m = inf;
+    bool contains(double e, double n) const {
+        if (disc && std::hypot(e - centre.first, n - centre.second) <= radius_m) return true;
+        for (const auto& p : polys) {
+            if (p.size() >= 3 && inside(p, e, n)) return true;
+        }
+        return false;
+    }
+};
+
+/// The rendering of one scene: the plane, the panels' layout, and the SVG text.
+class Renderer {
+public:
+    Renderer(const Scene::Impl& s, const PlotOptions& opt, const Panels& panels) : s_(s), opt_(opt), p_(panels) {}
+
+    std::string run();
+
+private:
+    void fix_plane();
+    XY en(double lat_rad, double lon_rad) const {
+        const Eigen::Vector3d r = plane_->llh_to_ned({lat_rad, lon_rad, 0.0});
+        return {r.y(), r.x()};
+    }
+    void shapes();
+    std::vector<Entry> geometry_entries() const;
+    void top(const Box& b);
+    void side(const Box& b);
+    void errors(const Box& b);
+    void biases(const Box& b);
+    double top_height(double aw) const;
+
+    const Scene::Impl& s_;
+    const PlotOptions& opt_;
+    Panels p_;
+    std::string o_;
+    std::optional<geo::LocalNed> plane_;
+    std::vector<PlaneShape> obstacles_, nofly_;
+    double e_lo_ = inf, e_hi_ = -inf, n_lo_ = inf, n_hi_ = -inf;  ///< extent of the data [m]
+    std::vector<Style> nav_styles_;     ///< per track of s_.tracks
+    std::vector<std::size_t> nav_order_;  ///< drawing order of s_.tracks
+    bool legend_drawn_ = false;
+    static constexpr double ml_ = 80, mr_ = 200, gap_ = 54;
+};
+
+void Renderer::fix_plane() {
+    double lat_lo = inf, lat_hi = -inf, lon_lo = inf, lon_hi = -inf;
+    auto see = [&](double lat, double lon) {
+        lat_lo = std::min(lat_lo, lat);
+        lat_hi = std::max(lat_hi, lat);
+        lon_lo = std::min(lon_lo, lon);
+        lon_hi = std::max(lon_hi, lon);
+    };
+    auto see_track = [&](const Track& t) {
+        const auto pts = t.pts.points();
+        for (std::size_t i = 0; i < pts.size(); i += 5) see(pts[i], pts[i + 1]);
+    };
+    for (const auto& t : s_.tracks) see_track(t);
+    if (s_.gps) see_track(*s_.gps);
+    for (const auto& m : s_.missions) {
+        for (const auto& w : m.wps) see(w.lat_rad, w.lon_rad);
+        if (m.mission && m.mission->lat_min_rad && m.mission->lat_max_rad && m.mission->lon_min_rad && m.mission->lon_max_rad) {
+            see(*m.mission->lat_min_rad, *m.mission->lon_min_rad);
+            see(*m.mission->lat_max_rad, *m.mission->lon_max_rad);
+        }
+    }
+    for (const auto& ob : s_.obstacles) {
+        for (const auto& v : ob.polygon) see(v.lat_rad, v.lon_rad);
+        if (ob.lat_rad && ob.lon_rad) see(*ob.lat_rad, *ob.lon_rad);
+    }
+    for (const auto& z : s_.nofly) {
+        for (const auto& v : z.polygon) see(v.lat_rad, v.lon_rad);
+        if (z.lat_min_rad && z.lon_min_rad) see(*z.lat_min_rad, *z.lon_min_rad);
+        if (z.lat_max_rad && z.lon_max_rad) see(*z.lat_max_rad, *z.lon_max_rad);
+    }
+    if (!(lat_hi >= lat_lo)) lat_lo = lat_hi = lon_lo = lon_hi = 0.0;
+    // The local tangent plane at the centre of the data (geo::LocalNed; the same orthographic
+    // projection as the planner's grid, docs/elos-plan.md).
+    plane_.emplace(geo::Llh{0.5 * (lat_lo + lat_hi), 0.5 * (lon_lo + lon_hi), 0.0});
+}
+
+void Renderer::shapes() {
+    auto extent = [this](const XY& p) {
+        e_lo_ = std::min(e_lo_, p.first);
+        e_hi_ = std::max(e_hi_, p.first);
+        n_lo_ = std::min(n_lo_, p.second);
+        n_hi_ = std::max(n_hi_, p.second);
+    };
+    for (const auto& ob : s_.obstacles) {
+        PlaneShape sh;
+        if (!ob.polygon.empty()) {
+            sh.polys.emplace_back();
+            for (const auto& v : ob.polygon) sh.polys.back().push_back(en(v.lat_rad, v.lon_rad));
+        }
+        if (ob.lat_rad && ob.lon_rad && ob.radius_m) {
+            sh.disc = true;
+            sh.centre = en(*ob.lat_rad, *ob.lon_rad);
+            sh.radius_m = *ob.radius_m;
+            extent({sh.centre.first - sh.radius_m, sh.centre.second - sh.radius_m});
+            extent({sh.centre.first + sh.radius_m, sh.centre.second + sh.radius_m});
+        }
+        if (ob.bottom_m) sh.bottom_m = *ob.bottom_m;
+        if (ob.top_m) sh.top_m = *ob.top_m;
+        for (const auto& p : sh.polys) std::for_each(p.begin(), p.end(), extent);
+        obstacles_.push_back(std::move(sh));
+    }
+    for (const auto& z : s_.nofly) {
+        PlaneShape sh;
+        sh.polys.emplace_back();
+        if (!z.polygon.empty()) {
+            for (const auto& v : z.polygon) sh.polys.back().push_back(en(v.lat_rad, v.lon_rad));
+        } else if (z.lat_min_rad && z.lat_max_rad && z.lon_min_rad && z.lon_max_rad) {
+            for (auto [la, lo] : {std::pair{*z.lat_min_rad, *z.lon_min_rad}, {*z.lat_min_rad, *z.lon_max_rad},
+                                  {*z.lat_max_rad, *z.lon_max_rad}, {*z.lat_max_rad, *z.lon_min_rad}}) {
+                sh.polys.back().push_back(en(la, lo));
+            }
+        }
+        if (z.bottom_m) sh.bottom_m = *z.bottom_m;
+        if (z.top_m) sh.top_m = *z.top_m;
+        for (const auto& p : sh.polys) std::for_each(p.begin(), p.end(), extent);
+        nofly_.push_back(std::move(sh));
+    }
+    auto see_track = [&](const Track& t) {
+        const auto pts = t.pts.points();
+        for (std::size_t i = 0; i < pts.size(); i += 5) extent(en(pts[i], pts[i + 1]));
+    };
+    for (const auto& t : s_.tracks) see_track(t);
+    if (s_.gps) see_track(*s_.gps);
+    for (const auto& m : s_.missions) {
+        for (const auto& w : m.wps) extent(en(w.lat_rad, w.lon_rad));
+        if (m.mission && m.mission->lat_min_rad && m.mission->lat_max_rad && m.mission->lon_min_rad && m.mission->lon_max_rad) {
+            extent(en(*m.mission->lat_min_rad, *m.mission->lon_min_rad));
+            extent(en(*m.mission->lat_max_rad, *m.mission->lon_max_rad));
+            extent(en(*m.mission->lat_min_rad, *m.mission->lon_max_rad));
+            extent(en(*m.mission->lat_max_rad, *m.mission->lon_min_rad));
+        }
+    }
+    pad_range(e_lo_, e_hi_, 0.04, 20.0);
+    pad_range(n_lo_, n_hi_, 0.04, 20.0);
+}
+
+std::vector<Entry> Renderer::geometry_entries() const {
+    std::vector<Entry> v;
+    if (!nofly_.empty()) v.push_back({"layer-nofly", "no-fly zones", Entry::Kind::area, {blue, "", 1, ""}, 0.25});
+    if (!obstacles_.empty()) v.push_back({"layer-obstacles", "obstacles", Entry::Kind::area, {black, "", 1, ""}, 0.8});
+    bool env = false, route = false, plan = false, wps = false;
+    for (const auto& m : s_.missions) {
+        env = env || (m.mission && m.mission->lat_min_rad && m.mission->lat_max_rad && m.mission->lon_min_rad &&
+                      m.mission->lon_max_rad);
+        route = route || (!m.planned && m.wps.size() >= 2);
+        plan = plan || (m.planned && !m.wps.empty());
+        wps = wps || !m.wps.empty();
+    }
+    if (env) v.push_back({"layer-envelope", "mission envelope", Entry::Kind::line, {grey, "8 4", 1, ""}, 1});
+    if (route) v.push_back({"layer-route", "mission legs", Entry::Kind::line, {red, "4 3", 1.2, ""}, 1});
+    if (plan) v.push_back({"layer-plan", "planned path", Entry::Kind::line, {red, "", 2.2, ""}, 1});
+    auto nav_entry = [&](std::size_t k) {
+        v.push_back({"layer-" + nav_layer(s_.tracks[k].source), nav_styles_[k].label, Entry::Kind::line, nav_styles_[k], 1});
+    };
+    for (std::size_t k : nav_order_) {
+        if (source_rank(s_.tracks[k].source) <= 1) nav_entry(k);
+    }
+    if (s_.gps) v.push_back({"layer-gps", "GPS fixes", Entry::Kind::dot, {green, "", 1, ""}, 1});
+    for (std::size_t k : nav_order_) {
+        if (source_rank(s_.tracks[k].source) > 1) nav_entry(k);
+    }
+    if (wps) v.push_back({"layer-waypoints", "way-points", Entry::Kind::numbered, {red, "", 1, ""}, 1});
+    return v;
+}
+
+double Renderer::top_height(double aw) const {
+    const double espan = e_hi_ - e_lo_, nspan = n_hi_ - n_lo_;
+    return std::clamp(aw * nspan / espan, 260.0, 1.25 * aw);
+}
+
+void Renderer::top(const Box& b) {
+    put(o_, "<g id=\"panel-top\">\n");
+    clip_path(o_, "clip-top", b);
+    put(o_, "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"#ffffff\"/>\n", px(b.x), px(b.y), px(b.w), px(b.h));
+    const double ec = 0.5 * (e_lo_ + e_hi_), nc = 0.5 * (n_lo_ + n_hi_);
+    const double scale = std::min(b.w / (e_hi_ - e_lo_), b.h / (n_hi_ - n_lo_));  // [px/m], equal in x and y
+    auto X = [&](double e) { return b.x + b.w / 2 + (e - ec) * scale; };
+    auto Y = [&](double n) { return b.y + b.h / 2 - (n - nc) * scale; };
+    auto P = [&](double lat, double lon) {
+        const XY p = en(lat, lon);
+        return XY{X(p.first), Y(p.second)};
+    };
+    // Lat/lon grid over the visible area, labelled in degrees.
+    const double ew = b.w / 2 / scale, nh = b.h / 2 / scale;
+    double lat_lo = inf, lat_hi = -inf, lon_lo = inf, lon_hi = -inf;
+    for (double fe : {-1.0, 0.0, 1.0}) {
+        for (double fn : {-1.0, 0.0, 1.0}) {
+            const geo::Llh l = plane_->ned_to_llh({nc + fn * nh, ec + fe * ew, 0.0});
+            lat_lo = std::min(lat_lo, l.lat_rad);
+            lat_hi = std::max(lat_hi, l.lat_rad);
+            lon_lo = std::min(lon_lo, l.lon_rad);
+            lon_hi = std::max(lon_hi, l.lon_rad);
+        }
+    }
+    using core::deg2rad;
+    using core::rad2deg;
+    const double lat_step = nice_step(rad2deg(lat_hi - lat_lo), 5), lon_step = nice_step(rad2deg(lon_hi - lon_lo), 5);
+    put(o_, "<g id=\"grid\">\n<g clip-path=\"url(#clip-top)\" fill=\"none\" stroke=\"#dddddd\">\n");
+    const auto lats = ticks(rad2deg(lat_lo), rad2deg(lat_hi), lat_step);
+    const auto lons = ticks(rad2deg(lon_lo), rad2deg(lon_hi), lon_step);
+    for (double la : lats) {
+        std::vector<XY> line;
+        for (int i = 0; i <= 8; ++i) line.push_back(P(deg2rad(la), lon_lo + (lon_hi - lon_lo) * i / 8.0));
+        polyline(o_, line, "");
+    }
+    for (double lo : lons) {
+        std::vector<XY> line;
+        for (int i = 0; i <= 8; ++i) line.push_back(P(lat_lo + (lat_hi - lat_lo) * i / 8.0, deg2rad(lo)));
+        polyline(o_, line, "");
+    }
+    put(o_, "</g>\n");
+    const double lon_left = plane_->ned_to_llh({nc, ec - ew, 0.0}).lon_rad;
+    const double lat_bottom = plane_->ned_to_llh({nc - nh, ec, 0.0}).lat_rad;
+    double last_y = inf;
+    for (double la : lats) {
+        const double y = P(deg2rad(la), lon_left).second;
+        if (y < b.y + 6 || y > b.y + b.h - 6 || std::abs(y - last_y) < 16) continue;
+        put(o_, "<text x=\"{}\" y=\"{}\" text-anchor=\"end\" font-size=\"11\">{}°</text>\n", px(b.x - 5), px(y + 4),
+            tick_label(la, lat_step));
+        last_y = y;
+    }
+    double last_x = -inf;
+    for (double lo : lons) {
+        const double x = P(lat_bottom, deg2rad(lo)).first;
+        if (x < b.x + 20 || x > b.x + b.w - 20 || x - last_x < 72) continue;
+        put(o_, "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"11\">{}°</text>\n", px(x), px(b.y + b.h + 14),
+            tick_label(lo, lon_step));
+        last_x = x;
+    }
+    put(o_, "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">longitude [deg]</text>\n", px(b.x + b.w / 2), px(b.y + b.h + 32));
+    put(o_, "<text x=\"{0}\" y=\"{1}\" text-anchor=\"middle\" transform=\"rotate(-90 {0} {1})\">latitude [deg]</text>\n",
+        px(b.x - 62), px(b.y + b.h / 2));
+    put(o_, "</g>\n");
+
+    auto shape = [&](const PlaneShape& sh, const char* fill, double opacity, const char* line) {
+        for (const auto& poly : sh.polys) {
+            if (poly.size() < 2) continue;
+            std::string pts;
+            for (const auto& [e, n] : poly) pts += (pts.empty() ? "" : " ") + px(X(e)) + "," + px(Y(n));
+            put(o_, "<polygon points=\"{}\" fill=\"{}\" fill-opacity=\"{}\" stroke=\"{}\"/>\n", pts, fill, px(opacity), line);
+        }
+        if (sh.disc) {
+            put(o_, "<circle cx=\"{}\" cy=\"{}\" r=\"{}\" fill=\"{}\" fill-opacity=\"{}\" stroke=\"{}\"/>\n",
+                px(X(sh.centre.first)), px(Y(sh.centre.second)), px(std::max(1.0, sh.radius_m * scale)), fill, px(opacity),
+                line);
+        }
+    };
+    put(o_, "<g clip-path=\"url(#clip-top)\">\n");
+    if (!nofly_.empty()) {
+        put(o_, "<g id=\"layer-nofly\">\n");
+        for (const auto& sh : nofly_) shape(sh, blue, 0.25, blue);
+        put(o_, "</g>\n");
+    }
+    if (!obstacles_.empty()) {
+        put(o_, "<g id=\"layer-obstacles\">\n");
+        for (const auto& sh : obstacles_) shape(sh, black, 0.8, black);
+        put(o_, "</g>\n");
+    }
+    const auto entries = geometry_entries();
+    auto drawn = [&](const char* id) {
+        return std::any_of(entries.begin(), entries.end(), [&](const Entry& e) { return e.layer == id; });
+    };
+    if (drawn("layer-envelope")) {
+        put(o_, "<g id=\"layer-envelope\">\n");
+        for (const auto& m : s_.missions) {
+            if (!(m.mission && m.mission->lat_min_rad && m.mission->lat_max_rad && m.mission->lon_min_rad &&
+                  m.mission->lon_max_rad)) {
+                continue;
+            }
+            const auto& mi = *m.mission;
+            std::vector<XY> ring = {P(*mi.lat_min_rad, *mi.lon_min_rad), P(*mi.lat_min_rad, *mi.lon_max_rad),
+                                    P(*mi.lat_max_rad, *mi.lon_max_rad), P(*mi.lat_max_rad, *mi.lon_min_rad),
+                                    P(*mi.lat_min_rad, *mi.lon_min_rad)};
+            polyline(o_, ring, stroke({grey, "8 4", 1, ""}));
+        }
+        put(o_, "</g>\n");
+    }
+    for (const char* id : {"layer-route", "layer-plan"}) {
+        if (!drawn(id)) continue;
+        const bool plan = std::string_view(id) == "layer-plan";
+        put(o_, "<g id=\"{}\">\n", id);
+        for (const auto& m : s_.missions) {
+            if (m.planned != plan || m.wps.empty()) continue;
+            std::vector<XY> line;
+            for (const auto& w : m.wps) line.push_back(P(w.lat_rad, w.lon_rad));
+            polyline(o_, line, plan ? stroke({red, "", 2.2, ""}) : stroke({red, "4 3", 1.2, ""}));
+            if (plan) {
+                for (const auto& w : m.wps) {
+                    if (!w.inserted.value_or(false)) continue;
+                    const XY p = P(w.lat_rad, w.lon_rad);
+                    put(o_, "<circle class=\"turn-point\" cx=\"{}\" cy=\"{}\" r=\"2.5\" fill=\"#ffffff\" stroke=\"{}\"/>\n",
+                        px(p.first), px(p.second), red);
+                }
+            }
+        }
+        put(o_, "</g>\n");
+    }
+    auto track = [&](std::size_t k) {
+        const Track& t = s_.tracks[k];
+        put(o_, "<g id=\"layer-{}\">\n", nav_layer(t.source));
+        const auto pts = t.pts.points();
+        std::vector<XY> line;
+        for (std::size_t i = 0; i < pts.size(); i += 5) line.push_back(P(pts[i], pts[i + 1]));
+        polyline(o_, line, stroke(nav_styles_[k]));
+        put(o_, "</g>\n");
+    };
+    for (std::size_t k : nav_order_) {
+        if (source_rank(s_.tracks[k].source) <= 1) track(k);
+    }
+    if (s_.gps) {
+        put(o_, "<g id=\"layer-gps\">\n");
+        const auto pts = s_.gps->pts.points();
+        std::vector<XY> v;
+        for (std::size_t i = 0; i < pts.size(); i += 5) v.push_back(P(pts[i], pts[i + 1]));
+        dots(o_, v, 1.8, green);
+        put(o_, "</g>\n");
+    }
+    for (std::size_t k : nav_order_) {
+        if (source_rank(s_.tracks[k].source) > 1) track(k);
+    }
+    if (drawn("layer-waypoints")) {
+        put(o_, "<g id=\"layer-waypoints\">\n");
+        for (const auto& m : s_.missions) {
+            int no = 0;
+            for (const auto& w : m.wps) {
+                if (w.inserted.value_or(false)) continue;
+                const XY p = P(w.lat_rad, w.lon_rad);
+                put(o_, "<circle cx=\"{}\" cy=\"{}\" r=\"8\" fill=\"{}\" stroke=\"#ffffff\"/>\n", px(p.first), px(p.second), red);
+                put(o_, "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"10\" font-weight=\"bold\" fill=\"#ffffff\">{}</text>\n",
+                    px(p.first), px(p.second + 3.5), no++);
+            }
+        }
+        put(o_, "</g>\n");
+    }
+    put(o_, "</g>\n");
+    // Scale bar: a round length of at most a fifth of the panel width.
+    const double target_m = 0.2 * b.w / scale;
+    const double mag = std::pow(10.0, std::floor(std::log10(target_m)));
+    const double f = target_m / mag;
+    const double len_m = (f >= 5 ? 5 : f >= 2 ? 2 : 1) * mag;
+    const double len_px = len_m * scale, sx = b.x + 14, sy = b.y + b.h - 14;
+    const std::string label = len_m >= 1000 ? fmt::format("{:g} km", len_m / 1000) : fmt::format("{:g} m", len_m);
+    put(o_, "<g id=\"scale-bar\">\n<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"28\" fill=\"#ffffff\" fill-opacity=\"0.85\"/>\n",
+        px(sx - 6), px(sy - 22), px(len_px + 12));
+    put(o_, "<polyline points=\"{0},{1} {0},{2} {3},{2} {3},{1}\" fill=\"none\" stroke=\"#000000\" stroke-width=\"2\"/>\n", px(sx),
+        px(sy - 5), px(sy), px(sx + len_px));
+    put(o_, "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"11\">{}</text>\n</g>\n", px(sx + len_px / 2), px(sy - 8),
+        label);
+    frame(o_, b);
+    put(o_, "</g>\n");
+    legend(o_, "legend", b.x + b.w + 14, b.y, entries);
+    legend_drawn_ = true;
+}
+
+void Renderer::side(const Box& b) {
+    // Each layer's along-track distance starts at 0; missions' paths in the tangent plane.
+    struct Path {
+        std::vector<XY> pts;  ///< (distance [m], altitude [m])
+        std::vector<int> wp_no;  ///< way-point number, -1 for an inserted turn point
+        bool planned = false;
+        std::vector<std::pair<double, double>> crossings[2];  ///< obstacle, nofly intervals [m]
+        std::vector<std::size_t> crossed[2];                  ///< index of the shape of each interval
+    };
+    std::vector<Path> paths;
+    double x_hi = 0, y_lo = inf, y_hi = -inf;
+    for (const auto& m : s_.missions) {
+        if (m.wps.empty()) continue;
+        Path p;
+        p.planned = m.planned;
+        double d = 0;
+        int no = 0;
+        std::vector<XY> plane_pts;
+        for (std::size_t i = 0; i < m.wps.size(); ++i) {
+            const XY q = en(m.wps[i].lat_rad, m.wps[i].lon_rad);
+            if (i) d += std::hypot(q.first - plane_pts.back().first, q.second - plane_pts.back().second);
+            plane_pts.push_back(q);
+            p.pts.push_back({d, m.wps[i].alt_m});
+            p.wp_no.push_back(m.wps[i].inserted.value_or(false) ? -1 : no++);
+            y_lo = std::min(y_lo, m.wps[i].alt_m);
+            y_hi = std::max(y_hi, m.wps[i].alt_m);
+        }
+        x_hi = std::max(x_hi, d);
+        // Where the path's ground track crosses an obstacle or a zone: sampled every
+        // max(length / 2000, 0.1 m), shapes tested in the plane.
+        const double step = std::max(d / 2000.0, 0.1);
+        for (int kind = 0; kind < 2; ++kind) {
+            const auto& shapes = kind == 0 ? obstacles_ : nofly_;
+            for (std::size_t si = 0; si < shapes.size(); ++si) {
+                bool in = false;
+                double start = 0, along = 0;
+                for (std::size_t i = 0; i + 1 < plane_pts.size(); ++i) {
+                    const auto [e0, n0] = plane_pts[i];
+                    const auto [e1, n1] = plane_pts[i + 1];
+                    const double len = std::hypot(e1 - e0, n1 - n0);
+                    const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
+                    for (int j = (i == 0 ? 0 : 1); j <= n; ++j) {
+                        const double w = double(j) / n;
+                        const bool now = shapes[si].contains(e0 + w * (e1 - e0), n0 + w * (n1 - n0));
+                        const double at = along + w * len;
+                        if (now && !in) start = at;
+                        if (!now && in) {
+                            p.crossings[kind].push_back({start, at});
+                            p.crossed[kind].push_back(si);
+                        }
+                        in = now;
+                    }
+                    along += len;
+                }
+                if (in) {
+                    p.crossings[kind].push_back({start, along});
+                    p.crossed[kind].push_back(si);
+                }
+                for (std::size_t c = 0; c < p.crossings[kind].size(); ++c) {
+                    const PlaneShape& sh = shapes[p.crossed[kind][c]];
+                    if (std::isfinite(sh.top_m)) y_hi = std::max(y_hi, sh.top_m);
+                    if (std::isfinite(sh.bottom_m)) y_lo = std::min(y_lo, sh.bottom_m);
+                }
+            }
+        }
+        paths.push_back(std::move(p));
+    }
+    auto see_track = [&](const Track& t) {
+        x_hi = std::max(x_hi, t.dist_m);
+        if (t.pts.seen()) {
+            y_lo = std::min(y_lo, t.h_min_m);
+            y_hi = std::max(y_hi, t.h_max_m);
+        }
+    };
+    for (const auto& t : s_.tracks) see_track(t);
+    if (s_.gps) see_track(*s_.gps);
+    double x_lo = 0;
+    pad_range(x_lo, x_hi, 0.02, 10.0);
+    pad_range(y_lo, y_hi, 0.08, 5.0);
+    const Lin X{x_lo, x_hi, b.x, b.x + b.w}, Y{y_lo, y_hi, b.y + b.h, b.y};
+    put(o_, "<g id=\"panel-side\">\n");
+    clip_path(o_, "clip-side", b);
+    axes(o_, b, X, Y, true, "along-track distance [m]", "height [m]", 8, 4);
+    put(o_, "<g clip-path=\"url(#clip-side)\">\n");
+    for (int kind = 1; kind >= 0; --kind) {
+        bool any = false;
+        for (const auto& p : paths) any = any || !p.crossings[kind].empty();
+        if (!any) continue;
+        put(o_, "<g id=\"{}\">\n", kind == 0 ? "side-obstacles" : "side-nofly");
+        const auto& shapes = kind == 0 ? obstacles_ : nofly_;
+        for (const auto& p : paths) {
+            for (std::size_t c = 0; c < p.crossings[kind].size(); ++c) {
+                const PlaneShape& sh = shapes[p.crossed[kind][c]];
+                const double x0 = X(p.crossings[kind][c].first), x1 = X(p.crossings[kind][c].second);
+                const double y0 = std::isfinite(sh.top_m) ? Y(sh.top_m) : b.y;
+                const double y1 = std::isfinite(sh.bottom_m) ? Y(sh.bottom_m) : b.y + b.h;
+                put(o_, "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{}\" fill-opacity=\"{}\" stroke=\"{}\"/>\n",
+                    px(x0), px(std::min(y0, y1)), px(std::max(x1 - x0, 1.0)), px(std::abs(y1 - y0)), kind == 0 ? black : blue,
+                    kind == 0 ? "0.8" : "0.25", kind == 0 ? black : blue);
+            }
+        }
+        put(o_, "</g>\n");
+    }
+    for (bool planned : {false, true}) {
+        bool any = false;
+        for (const auto& p : paths) any = any || (p.planned == planned && p.pts.size() >= (planned ? 1u : 2u));
+        if (!any) continue;
+        put(o_, "<g id=\"{}\">\n", planned ? "side-plan" : "side-route");
+        for (const auto& p : paths) {
+            if (p.planned != planned) continue;
+            std::vector<XY> line;
+            for (const auto& [d, a] : p.pts) line.push_back({X(d), Y(a)});
+            polyline(o_, line, planned ? stroke({red, "", 2.2, ""}) : stroke({red, "4 3", 1.2, ""}));
+        }
+        put(o_, "</g>\n");
+    }
+    auto track = [&](std::size_t k) {
+        const Track& t = s_.tracks[k];
+        put(o_, "<g id=\"side-{}\">\n", nav_layer(t.source));
+        const auto pts = t.pts.points();
+        std::vector<XY> line;
+        for (std::size_t i = 0; i < pts.size(); i += 5) line.push_back({X(pts[i + 4]), Y(pts[i + 2])});
+        polyline(o_, line, stroke(nav_styles_[k]));
+        put(o_, "</g>\n");
+    };
+    for (std::size_t k : nav_order_) {
+        if (source_rank(s_.tracks[k].source) <= 1) track(k);
+    }
+    if (s_.gps) {
+        put(o_, "<g id=\"side-gps\">\n");
+        const auto pts = s_.gps->pts.points();
+        std::vector<XY> v;
+        for (std::size_t i = 0; i < pts.size(); i += 5) v.push_back({X(pts[i + 4]), Y(pts[i + 2])});
+        dots(o_, v, 1.8, green);
+        put(o_, "</g>\n");
+    }
+    for (std::size_t k : nav_order_) {
+        if (source_rank(s_.tracks[k].source) > 1) track(k);
+    }
+    if (!paths.empty()) {
+        put(o_, "<g id=\"side-waypoints\">\n");
+        for (const auto& p : paths) {
+            for (std::size_t i = 0; i < p.pts.size(); ++i) {
+                if (p.wp_no[i] < 0) continue;
+                const double x = X(p.pts[i].first), y = Y(p.pts[i].second);
+                put(o_, "<circle cx=\"{}\" cy=\"{}\" r=\"8\" fill=\"{}\" stroke=\"#ffffff\"/>\n", px(x), px(y), red);
+                put(o_, "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"10\" font-weight=\"bold\" fill=\"#ffffff\">{}</text>\n",
+                    px(x), px(y + 3.5), p.wp_no[i]);
+            }
+        }
+        put(o_, "</g>\n");
+    }
+    put(o_, "</g>\n");
+    frame(o_, b);
+    put(o_, "</g>\n");
+    if (!legend_drawn_) {
+        legend(o_, "legend", b.x + b.w + 14, b.y, geometry_entries());
+        legend_drawn_ = true;
+    }
+}
+
+const char* series_colours[] = {blue, purple, "#ff7f0e", "#8c564b", "#17becf"};
+
+void Renderer::errors(const Box& b) {
+    constexpr int rows = 3;
+    const char* names[rows] = {"north error [m]", "east error [m]", "down error [m]"};
+    const double row_gap = 14, row_h = (b.h - row_gap * (rows - 1)) / rows;
+    double t_lo = inf, t_hi = -inf;
+    std::vector<std::vector<double>> data;
+    for (const auto& s : s_.errors) data.push_back(s.d.points());
+    for (const auto& d : data) {
+        for (std::size_t i = 0; i < d.size(); i += 7) {
+            t_lo = std::min(t_lo, d[i]);
+            t_hi = std::max(t_hi, d[i]);
+        }
+    }
+    pad_range(t_lo, t_hi, 0.0, 1.0);
+    const Lin X{t_lo, t_hi, b.x, b.x + b.w};
+    put(o_, "<g id=\"panel-errors\">\n");
+    for (int r = 0; r < rows; ++r) {
+        const Box rb{b.x, b.y + r * (row_h + row_gap), b.w, row_h};
+        double y_lo = inf, y_hi = -inf;
+        for (const auto& d : data) {
+            for (std::size_t i = 0; i < d.size(); i += 7) {
+                for (double v : {d[i + 1 + r], 3 * d[i + 4 + r], -3 * d[i + 4 + r]}) {
+                    if (std::isfinite(v)) {
+                        y_lo = std::min(y_lo, v);
+                        y_hi = std::max(y_hi, v);
+                    }
+                }
+            }
+        }
+        pad_range(y_lo, y_hi, 0.05, 0.02);
+        const Lin Y{y_lo, y_hi, rb.y + rb.h, rb.y};
+        const std::string clip = fmt::format("clip-errors-{}", r);
+        clip_path(o_, clip, rb);
+        axes(o_, rb, X, Y, r == rows - 1, r == rows - 1 ? "time [s]" : "", names[r], 10, 3);
+        put(o_, "<g clip-path=\"url(#{})\">\n", clip);
+        for (std::size_t k = 0; k < data.size(); ++k) {
+            const auto& d = data[k];
+            const char* c = series_colours[k % 5];
+            put(o_, "<g id=\"layer-errors{}-{}\">\n", k ? fmt::format("-{}", k + 1) : "", "ned"[r]);
+            std::vector<XY> err, up, down;
+            for (std::size_t i = 0; i < d.size(); i += 7) {
+                const double x = X(d[i]);
+                err.push_back({x, Y(d[i + 1 + r])});
+                up.push_back({x, std::isfinite(d[i + 4 + r]) ? Y(3 * d[i + 4 + r]) : NAN});
+                down.push_back({x, std::isfinite(d[i + 4 + r]) ? Y(-3 * d[i + 4 + r]) : NAN});
+            }
+            put(o_, "<g class=\"sigma3\">\n");
+            polyline(o_, up, stroke({red, "5 3", 1.1, ""}));
+            polyline(o_, down, stroke({red, "5 3", 1.1, ""}));
+            put(o_, "</g>\n<g class=\"error\">\n");
+            polyline(o_, err, stroke({c, "", 1.3, ""}));
+            put(o_, "</g>\n</g>\n");
+        }
+        put(o_, "</g>\n");
+        frame(o_, rb);
+    }
+    std::vector<Entry> entries;
+    for (std::size_t k = 0; k < s_.errors.size(); ++k) {
+        const std::string id = fmt::format("layer-errors{}", k ? fmt::format("-{}", k + 1) : "");
+        entries.push_back({id, "error " + s_.errors[k].label, Entry::Kind::line, {series_colours[k % 5], "", 1.3, ""}, 1});
+    }
+    entries.push_back({"sigma3", "±3σ (estimate's std)", Entry::Kind::line, {red, "5 3", 1.1, ""}, 1});
+    legend(o_, "legend-errors", b.x + b.w + 14, b.y, entries);
+    put(o_, "</g>\n");
+}
+
+void Renderer::biases(const Box& b) {
+    const double row_gap = 14, row_h = (b.h - row_gap) / 2;
+    const char* axis_colour[3] = {red, green, blue};
+    const char* dashes[3] = {"", "6 3", "2 2"};
+    std::vector<std::size_t> with;
+    for (std::size_t k = 0; k < s_.tracks.size(); ++k) {
+        if (s_.tracks[k].bias) with.push_back(k);
+    }
+    std::vector<std::vector<double>> data;
+    double t_lo = inf, t_hi = -inf;
+    for (std::size_t k : with) {
+        data.push_back(s_.tracks[k].bias->points());
+        auto& d = data.back();
+        for (std::size_t i = 0; i < d.size(); i += 7) {
+            t_lo = std::min(t_lo, d[i]);
+            t_hi = std::max(t_hi, d[i]);
+            for (int a = 0; a < 3; ++a) {
+                d[i + 1 + a] = core::radps2dph(d[i + 1 + a]);
+                d[i + 4 + a] = core::mps22mg(d[i + 4 + a]);
+            }
+        }
+    }
+    pad_range(t_lo, t_hi, 0.0, 1.0);
+    const Lin X{t_lo, t_hi, b.x, b.x + b.w};
+    put(o_, "<g id=\"panel-biases\">\n");
+    const char* titles[2] = {"gyro bias [deg/h]", "accel bias [mg]"};
+    for (int r = 0; r < 2; ++r) {
+        const Box rb{b.x, b.y + r * (row_h + row_gap), b.w, row_h};
+        double y_lo = inf, y_hi = -inf;
+        for (const auto& d : data) {
+            for (std::size_t i = 0; i < d.size(); i += 7) {
+                for (int a = 0; a < 3; ++a) {
+                    const double v = d[i + 1 + 3 * r + a];
+                    if (std::isfinite(v)) {
+                        y_lo = std::min(y_lo, v);
+                        y_hi = std::max(y_hi, v);
+                    }
+                }
+            }
+        }
+        pad_range(y_lo, y_hi, 0.05, 0.02);
+        const Lin Y{y_lo, y_hi, rb.y + rb.h, rb.y};
+        const std::string clip = fmt::format("clip-biases-{}", r);
+        clip_path(o_, clip, rb);
+        axes(o_, rb, X, Y, r == 1, r == 1 ? "time [s]" : "", titles[r], 10, 3);
+        put(o_, "<g clip-path=\"url(#{})\">\n", clip);
+        for (std::size_t j = 0; j < data.size(); ++j) {
+            const auto& d = data[j];
+            put(o_, "<g id=\"layer-biases-{}-{}\">\n", nav_layer(s_.tracks[with[j]].source), r == 0 ? "gyro" : "accel");
+            for (int a = 0; a < 3; ++a) {
+                std::vector<XY> line;
+                for (std::size_t i = 0; i < d.size(); i += 7) {
+                    const double v = d[i + 1 + 3 * r + a];
+                    line.push_back({X(d[i]), std::isfinite(v) ? Y(v) : NAN});
+                }
+                polyline(o_, line, stroke({axis_colour[a], dashes[j % 3], 1.3, ""}));
+            }
+            put(o_, "</g>\n");
+        }
+        put(o_, "</g>\n");
+        frame(o_, rb);
+    }
+    std::vector<Entry> entries;
+    for (int a = 0; a < 3; ++a) {
+        entries.push_back({fmt::format("axis-{}", "xyz"[a]), fmt::format("{} axis", "xyz"[a]), Entry::Kind::line,
+                           {axis_colour[a], "", 1.3, ""}, 1});
+    }
+    for (std::size_t j = 0; j < with.size(); ++j) {
+        entries.push_back({"layer-biases-" + nav_layer(s_.tracks[with[j]].source), nav_styles_[with[j]].label + " estimate",
+                           Entry::Kind::line, {"#333333", dashes[j % 3], 1.3, ""}, 1});
+    }
+    legend(o_, "legend-biases", b.x + b.w + 14, b.y, entries);
+    put(o_, "</g>\n");
+}
+
+std::string Renderer::run() {
+    if (p_.top && !s_.has_position()) {
+        throw core::DataError("--panels", "top: no positioned records (nav, gps, waypoint, obstacle, nofly) to draw");
+    }
+    if (p_.side && !s_.has_position()) {
+        throw core::DataError("--panels", "side: no positioned records (nav, gps, waypoint) to draw");
+    }
+    if (p_.errors && s_.errors.empty()) throw core::DataError("--panels", "errors: no nav_error records to draw");
+    bool any_bias = false;
+    for (const auto& t : s_.tracks) any_bias = any_bias || t.bias.has_value();
+    if (p_.biases && !any_bias) throw core::DataError("--panels", "biases: no nav records with bias estimates to draw");
+    if (!p_.top && !p_.side && !p_.errors && !p_.biases) {
+        throw core::DataError("--panels", "nothing to draw: no nav, gps, waypoint, obstacle, nofly or nav_error records");
+    }
+    int other_no = 0;
+    for (const auto& t : s_.tracks) nav_styles_.push_back(nav_style(t.source, other_no));
+    for (std::size_t k = 0; k < s_.tracks.size(); ++k) nav_order_.push_back(k);
+    std::stable_sort(nav_order_.begin(), nav_order_.end(), [&](std::size_t a, std::size_t b) {
+        return source_rank(s_.tracks[a].source) < source_rank(s_.tracks[b].source);
+    });
+    fix_plane();
+    shapes();
+
+    const double W = std::max(opt_.width_px, 400);
+    const double aw = W - ml_ - mr_;
+    const double title_h = opt_.title.empty() ? 16 : 46;
+    const double side_h = 200, errors_h = 3 * 105 + 2 * 14, biases_h = 2 * 120 + 14;
+    double fixed = title_h + 10;
+    if (p_.side) fixed += side_h + gap_;
+    if (p_.errors) fixed += errors_h + gap_;
+    if (p_.biases) fixed += biases_h + gap_;
+    double top_h = 0;
+    if (p_.top) {
+        top_h = opt_.height_px > 0 ? std::max(150.0, opt_.height_px - fixed - gap_) : top_height(aw);
+        fixed += top_h + gap_;
+    }
+    const double H = opt_.height_px > 0 ? opt_.height_px : std::ceil(fixed);
+    put(o_, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    put(o_, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\" "
+            "font-family=\"DejaVu Sans, Liberation Sans, Arial, sans-serif\" font-size=\"13\">\n",
+        px(W), px(H));
+    put(o_, "<rect id=\"background\" width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n");
+    if (!opt_.title.empty()) {
+        put(o_, "<text id=\"title\" x=\"{}\" y=\"28\" text-anchor=\"middle\" font-size=\"17\" font-weight=\"bold\">{}</text>\n",
+            px(W / 2), xml_escape(opt_.title));
+    }
+    double y = title_h;
+    if (p_.top) {
+        top({ml_, y, aw, top_h});
+        y += top_h + gap_;
+    }
+    if (p_.side) {
+        side({ml_, y, aw, side_h});
+        y += side_h + gap_;
+    }
+    if (p_.errors) {
+        errors({ml_, y, aw, errors_h});
+        y += errors_h + gap_;
+    }
+    if (p_.biases) {
+        biases({ml_, y, aw, biases_h});
+        y += biases_h + gap_;
+    }
+    put(o_, "</svg>\n");
+    return std::move(o_);
+}
+
+}  // namespace
+
+std::string Scene::render(const PlotOptions& opt) const {
+    const Panels p = opt.panels ? *opt.panels : auto_panels();
+    Renderer r(*impl_, opt, p);
+    return r.run();
+}
+
+}  // namespace ohby::plot
