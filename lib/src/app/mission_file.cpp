@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/stat.h>
@@ -40,6 +41,28 @@ void write_all(int fd, std::string_view bytes, const std::string& name) {
         }
         bytes.remove_prefix(static_cast<std::size_t>(n));
     }
+}
+
+/// Removes the temporaries `.BASE.XXXXXX` in `dir` that editors killed mid-write left behind. A
+/// live editor holds an flock(2) on its temporary until it is closed, and the kernel drops the
+/// lock of a killed one, so a temporary that can be locked here belongs to no running edit.
+void remove_stale_temporaries(const std::string& dir, const std::string& base) {
+    DIR* d = ::opendir(dir.c_str());
+    if (!d) return;
+    const std::string prefix = "." + base + ".";
+    while (const dirent* e = ::readdir(d)) {
+        const std::string name = e->d_name;
+        if (name.size() != prefix.size() + 6 || name.compare(0, prefix.size(), prefix) != 0) continue;
+        const std::string path = dir + "/" + name;
+        const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
+        if (fd < 0) continue;
+        struct stat st{};
+        if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && ::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+            ::unlink(path.c_str());
+        }
+        ::close(fd);
+    }
+    ::closedir(d);
 }
 
 }  // namespace
@@ -89,9 +112,12 @@ MissionFile::~MissionFile() {
 
 void MissionFile::replace(std::string_view bytes) {
     const std::string dir = dir_of(path_);
+    // Holding the exclusive lock on the file, no other edit of it is writing a temporary.
+    if (fd_ >= 0) remove_stale_temporaries(dir, base_of(path_));
     std::string tmpl = dir + "/." + base_of(path_) + ".XXXXXX";
     const int tfd = ::mkstemp(tmpl.data());
     if (tfd < 0) throw core::CantCreateError(tmpl, fmt::format("cannot create a temporary file: {}", std::strerror(errno)));
+    ::flock(tfd, LOCK_EX);  // marks it live for remove_stale_temporaries (released by close)
     auto fail = [&](const char* what) {
         const int e = errno;
         ::close(tfd);
