@@ -99,12 +99,12 @@ faults_table() {
   echo
   echo "| fault case | command | expected | result |"
   echo "|---|---|---|---|"
-  for s in output inplace time_order serial link_silent; do
+  for s in output inplace inputs serial link_silent; do
     bash "$faults/$s.sh" "$tools" "$src" --table
   done
   KILL_TRIALS=${KILL_TRIALS:-200} bash "$faults/kill9.sh" "$tools" "$src" --table
   if [ -x "$build/tests/fault_truncation" ]; then
-    "$build/tests/fault_truncation" --table
+    "$build/tests/fault_truncation" --table --stride 1
   else
     echo "| truncation | fault_truncation | every prefix | not built |"
   fi
