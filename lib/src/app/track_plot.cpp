@@ -210,6 +210,9 @@ int track_plot(const TrackPlotOptions& opt, const cli::Common& common, core::Rep
     if (opt.png_with != "auto" && opt.png_with != "rsvg-convert" && opt.png_with != "chromium") {
         throw core::UsageError(fmt::format("--png-with {}: expected auto, rsvg-convert or chromium", opt.png_with));
     }
+    if (opt.from_s && opt.to_s && !(*opt.to_s > *opt.from_s)) {
+        throw core::UsageError(fmt::format("--to-s {} is not after --from-s {}", *opt.to_s, *opt.from_s));
+    }
     plot::PlotOptions po;
     po.panels = plot::parse_panels(opt.panels);
     po.width_px = opt.width_px;
@@ -236,6 +239,11 @@ int track_plot(const TrackPlotOptions& opt, const cli::Common& common, core::Rep
         scene.begin_input(base_name(f));
         rec::Record r;
         while (in.reader->next(r)) {
+            if (opt.from_s || opt.to_s) {
+                std::optional<double> t = rec::time_of(r);
+                if (const auto* e = std::get_if<rec::NavError>(&r)) t = e->t_s;
+                if (t && ((opt.from_s && *t < *opt.from_s) || (opt.to_s && *t > *opt.to_s))) continue;
+            }
             scene.add(r);
             if ((++records & 0xffff) == 0) report.progress(double(records), 0, "records");
         }

@@ -268,6 +268,8 @@ private:
     std::vector<PlaneShape> obstacles_, nofly_;
     double e_lo_ = inf, e_hi_ = -inf, n_lo_ = inf, n_hi_ = -inf;  ///< extent of the data [m]
     std::vector<Style> nav_styles_;     ///< per track of s_.tracks
+    std::vector<std::string> nav_ids_;  ///< per track: "nav-<source>", "-2"... for a source's further inputs
+    std::vector<bool> nav_first_;       ///< per track: the first of its source (has the legend entry)
     std::vector<std::size_t> nav_order_;  ///< drawing order of s_.tracks
     bool legend_drawn_ = false;
     static constexpr double ml_ = 80, mr_ = 200, gap_ = 54;
@@ -385,6 +387,7 @@ std::vector<Entry> Renderer::geometry_entries() const {
     if (route) v.push_back({"layer-route", "mission legs", Entry::Kind::line, {red, "4 3", 1.2, ""}, 1});
     if (plan) v.push_back({"layer-plan", "planned path", Entry::Kind::line, {red, "", 2.2, ""}, 1});
     auto nav_entry = [&](std::size_t k) {
+        if (!nav_first_[k]) return;
         v.push_back({"layer-" + nav_layer(s_.tracks[k].source), nav_styles_[k].label, Entry::Kind::line, nav_styles_[k], 1});
     };
     for (std::size_t k : nav_order_) {
@@ -532,7 +535,7 @@ void Renderer::top(const Box& b) {
     }
     auto track = [&](std::size_t k) {
         const Track& t = s_.tracks[k];
-        put(o_, "<g id=\"layer-{}\">\n", nav_layer(t.source));
+        put(o_, "<g id=\"layer-{}\" class=\"layer-{}\">\n", nav_ids_[k], nav_layer(t.source));
         const auto pts = t.pts.points();
         std::vector<XY> line;
         for (std::size_t i = 0; i < pts.size(); i += 5) line.push_back(P(pts[i], pts[i + 1]));
@@ -555,15 +558,30 @@ void Renderer::top(const Box& b) {
     }
     if (drawn("layer-waypoints")) {
         put(o_, "<g id=\"layer-waypoints\">\n");
+        // Way-points drawn on the same spot (a mission's home and its landing) share one
+        // label, "0,4".
+        std::vector<std::pair<XY, std::string>> marks;
         for (const auto& m : s_.missions) {
             int no = 0;
             for (const auto& w : m.wps) {
                 if (w.inserted.value_or(false)) continue;
                 const XY p = P(w.lat_rad, w.lon_rad);
-                put(o_, "<circle cx=\"{}\" cy=\"{}\" r=\"8\" fill=\"{}\" stroke=\"#ffffff\"/>\n", px(p.first), px(p.second), red);
-                put(o_, "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"10\" font-weight=\"bold\" fill=\"#ffffff\">{}</text>\n",
-                    px(p.first), px(p.second + 3.5), no++);
+                auto same = std::find_if(marks.begin(), marks.end(), [&](const auto& mk) {
+                    return std::hypot(mk.first.first - p.first, mk.first.second - p.second) < 3.0;
+                });
+                if (same != marks.end()) {
+                    same->second += fmt::format(",{}", no++);
+                } else {
+                    marks.push_back({p, fmt::format("{}", no++)});
+                }
             }
+        }
+        for (const auto& [p, label] : marks) {
+            const double half = std::max(8.0, 3.3 * double(label.size()) + 2.0);
+            put(o_, "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"16\" rx=\"8\" fill=\"{}\" stroke=\"#ffffff\"/>\n",
+                px(p.first - half), px(p.second - 8), px(2 * half), red);
+            put(o_, "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"10\" font-weight=\"bold\" fill=\"#ffffff\">{}</text>\n",
+                px(p.first), px(p.second + 3.5), label);
         }
         put(o_, "</g>\n");
     }
@@ -575,7 +593,7 @@ void Renderer::top(const Box& b) {
     const double len_m = (f >= 5 ? 5 : f >= 2 ? 2 : 1) * mag;
     const double len_px = len_m * scale, sx = b.x + 14, sy = b.y + b.h - 14;
     const std::string label = len_m >= 1000 ? fmt::format("{:g} km", len_m / 1000) : fmt::format("{:g} m", len_m);
-    put(o_, "<g id=\"scale-bar\">\n<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"28\" fill=\"#ffffff\" fill-opacity=\"0.85\"/>\n",
+    put(o_, "<g id=\"scale-bar\">\n<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"28\" fill=\"#ffffff\" fill-opacity=\"0.9\"/>\n",
         px(sx - 6), px(sy - 22), px(len_px + 12));
     put(o_, "<polyline points=\"{0},{1} {0},{2} {3},{2} {3},{1}\" fill=\"none\" stroke=\"#000000\" stroke-width=\"2\"/>\n", px(sx),
         px(sy - 5), px(sy), px(sx + len_px));
@@ -705,7 +723,7 @@ void Renderer::side(const Box& b) {
     }
     auto track = [&](std::size_t k) {
         const Track& t = s_.tracks[k];
-        put(o_, "<g id=\"side-{}\">\n", nav_layer(t.source));
+        put(o_, "<g id=\"side-{}\" class=\"side-{}\">\n", nav_ids_[k], nav_layer(t.source));
         const auto pts = t.pts.points();
         std::vector<XY> line;
         for (std::size_t i = 0; i < pts.size(); i += 5) line.push_back({X(pts[i + 4]), Y(pts[i + 2])});
@@ -864,7 +882,7 @@ void Renderer::biases(const Box& b) {
         put(o_, "<g clip-path=\"url(#{})\">\n", clip);
         for (std::size_t j = 0; j < data.size(); ++j) {
             const auto& d = data[j];
-            put(o_, "<g id=\"layer-biases-{}-{}\">\n", nav_layer(s_.tracks[with[j]].source), r == 0 ? "gyro" : "accel");
+            put(o_, "<g id=\"layer-biases-{}-{}\">\n", nav_ids_[with[j]], r == 0 ? "gyro" : "accel");
             for (int a = 0; a < 3; ++a) {
                 std::vector<XY> line;
                 for (std::size_t i = 0; i < d.size(); i += 7) {
@@ -884,7 +902,7 @@ void Renderer::biases(const Box& b) {
                            {axis_colour[a], "", 1.3, ""}, 1});
     }
     for (std::size_t j = 0; j < with.size(); ++j) {
-        entries.push_back({"layer-biases-" + nav_layer(s_.tracks[with[j]].source), nav_styles_[with[j]].label + " estimate",
+        entries.push_back({"layer-biases-" + nav_ids_[with[j]], nav_styles_[with[j]].label + " estimate",
                            Entry::Kind::line, {"#333333", dashes[j % 3], 1.3, ""}, 1});
     }
     legend(o_, "legend-biases", b.x + b.w + 14, b.y, entries);
@@ -906,7 +924,19 @@ std::string Renderer::run() {
         throw core::DataError("--panels", "nothing to draw: no nav, gps, waypoint, obstacle, nofly or nav_error records");
     }
     int other_no = 0;
-    for (const auto& t : s_.tracks) nav_styles_.push_back(nav_style(t.source, other_no));
+    for (std::size_t k = 0; k < s_.tracks.size(); ++k) {
+        const auto& t = s_.tracks[k];
+        int earlier = 0;
+        for (std::size_t j = 0; j < k; ++j) {
+            if (s_.tracks[j].source == t.source) {
+                if (!earlier) nav_styles_.push_back(nav_styles_[j]);
+                ++earlier;
+            }
+        }
+        if (!earlier) nav_styles_.push_back(nav_style(t.source, other_no));
+        nav_ids_.push_back(nav_layer(t.source) + (earlier ? fmt::format("-{}", earlier + 1) : ""));
+        nav_first_.push_back(earlier == 0);
+    }
     for (std::size_t k = 0; k < s_.tracks.size(); ++k) nav_order_.push_back(k);
     std::stable_sort(nav_order_.begin(), nav_order_.end(), [&](std::size_t a, std::size_t b) {
         return source_rank(s_.tracks[a].source) < source_rank(s_.tracks[b].source);

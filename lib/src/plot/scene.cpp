@@ -51,7 +51,9 @@ void Scene::begin_input(const std::string& label) {
 
 std::vector<std::string> Scene::sources() const {
     std::vector<std::string> out;
-    for (const auto& t : impl_->tracks) out.push_back(t.source);
+    for (const auto& t : impl_->tracks) {
+        if (std::find(out.begin(), out.end(), t.source) == out.end()) out.push_back(t.source);
+    }
     return out;
 }
 
@@ -77,8 +79,12 @@ bool Scene::add(const rec::Record& r) {
     Impl& m = *impl_;
     if (const auto* n = std::get_if<rec::Nav>(&r)) {
         auto it = std::find_if(m.tracks.begin(), m.tracks.end(), [&](const Track& t) { return t.source == n->source; });
+        // Pipeline stages pass truth (and GPS fixes) through: a source already drawn from an
+        // earlier input is not drawn again.
+        if (it != m.tracks.end() && it->input_no != m.input_no) return false;
         if (it == m.tracks.end()) {
             m.tracks.emplace_back(n->source, m.max_points);
+            m.tracks.back().input_no = m.input_no;
             it = m.tracks.end() - 1;
         }
         it->add(n->t_s, n->lat_rad, n->lon_rad, n->h_m);
@@ -91,7 +97,11 @@ bool Scene::add(const rec::Record& r) {
         return true;
     }
     if (const auto* g = std::get_if<rec::Gps>(&r)) {
-        if (!m.gps) m.gps.emplace("gps", m.max_points);
+        if (!m.gps) {
+            m.gps.emplace("gps", m.max_points);
+            m.gps->input_no = m.input_no;
+        }
+        if (m.gps->input_no != m.input_no) return false;  // as for nav sources: the first input's fixes
         m.gps->add(g->t_s, g->lat_rad, g->lon_rad, g->h_m);
         return true;
     }

@@ -20,6 +20,7 @@ struct Track {
     void add(double t_s, double lat_rad, double lon_rad, double h_m);
 
     std::string source;
+    int input_no = 0;  ///< a source in a further input is a further track (its line does not join)
     Decimator pts;  ///< lat [rad], lon [rad], h [m], t [s], along-track distance [m]
     std::optional<Decimator> bias;  ///< t [s], bg x y z [rad/s], ba x y z [m/s^2] (NaN absent)
     bool have_prev = false;

@@ -22,6 +22,7 @@ struct TrackPlotOptions {
     int height_px = 0;                   ///< [px]; 0: from the top view's aspect and the panels
     std::string panels = "auto";         ///< auto, or a list of top, side, errors, biases
     std::size_t max_points = 5000;       ///< points kept per layer (decimation limit)
+    std::optional<double> from_s, to_s;  ///< draw only timed records within [from_s, to_s] [s]
 };
 
 /// Runs track-plot; returns the exit status (1 when records were skipped with -k).

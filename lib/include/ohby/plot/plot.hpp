@@ -53,7 +53,9 @@ public:
 
     /// Starts the records of a further input; `label` names its nav_error series in the legend.
     void begin_input(const std::string& label);
-    /// Takes one record; returns false for types that are not drawn (imu, header, plan, ...).
+    /// Takes one record; returns false for types that are not drawn (imu, header, plan, ...), and
+    /// for nav records of a source (or gps fixes) already drawn from an earlier input: pipeline
+    /// stages pass truth and fixes through, so they are taken from the first input holding them.
     /// Plan records mark the current mission as planned (its way-points drawn as a path).
     bool add(const rec::Record& r);
 

@@ -1,0 +1,161 @@
+// Unit tests for ohby::plot::Scene: layers drawn, legend, escaping, determinism, panel choice.
+#include <catch2/catch.hpp>
+
+#include <regex>
+#include <set>
+
+#include "ohby/core/error.hpp"
+#include "ohby/core/units.hpp"
+#include "ohby/plot/plot.hpp"
+#include "ohby/plot/svg.hpp"
+
+using namespace ohby;
+using core::deg2rad;
+
+namespace {
+
+std::set<std::string> ids(const std::string& svg, const std::string& prefix) {
+    std::set<std::string> out;
+    const std::regex re("id=\"(" + prefix + "[^\"]*)\"");
+    for (auto it = std::sregex_iterator(svg.begin(), svg.end(), re); it != std::sregex_iterator(); ++it) {
+        out.insert((*it)[1].str());
+    }
+    return out;
+}
+
+std::set<std::string> legend_layers(const std::string& svg) {
+    std::set<std::string> out;
+    const std::regex re("class=\"legend-entry\" data-layer=\"([^\"]*)\"");
+    for (auto it = std::sregex_iterator(svg.begin(), svg.end(), re); it != std::sregex_iterator(); ++it) {
+        out.insert((*it)[1].str());
+    }
+    return out;
+}
+
+plot::Scene flight(bool climb) {
+    plot::Scene s(500);
+    s.begin_input("flight.jsonl");
+    for (int i = 0; i <= 200; ++i) {
+        rec::Nav n;
+        n.t_s = i;
+        n.lat_rad = deg2rad(47.4 + 1e-5 * i);
+        n.lon_rad = deg2rad(8.55 + 1e-5 * i);
+        n.h_m = climb ? 500 + 0.5 * i : 500;
+        n.source = "truth";
+        s.add(rec::Record(n));
+        n.source = "kf";
+        n.lat_rad += 1e-8;
+        n.bg_x_radps = core::dph2radps(10);
+        s.add(rec::Record(n));
+        if (i % 10 == 0) {
+            rec::Gps g;
+            g.t_s = i;
+            g.lat_rad = n.lat_rad;
+            g.lon_rad = n.lon_rad;
+            g.h_m = n.h_m;
+            s.add(rec::Record(g));
+        }
+    }
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("a flight draws its layers, each named once in the legend", "[plot][render]") {
+    plot::Scene s = flight(false);
+    CHECK(s.auto_panels() == plot::Panels{true, false, false, true});
+    plot::PlotOptions po;
+    po.title = "kf <vs> truth & \"gps\"";
+    const std::string svg = s.render(po);
+    CHECK(svg.find("kf &lt;vs&gt; truth &amp; &quot;gps&quot;") != std::string::npos);
+    CHECK(svg.find("<vs>") == std::string::npos);
+    const auto layers = ids(svg, "layer-");
+    CHECK(layers.count("layer-gps") == 1);
+    CHECK(layers.count("layer-nav-kf") == 1);
+    CHECK(layers.count("layer-nav-truth") == 1);
+    CHECK(layers.count("layer-waypoints") == 0);
+    CHECK(ids(svg, "panel-") == std::set<std::string>{"panel-top", "panel-biases"});
+    CHECK(legend_layers(svg).count("layer-gps") == 1);
+    CHECK(legend_layers(svg).count("layer-nav-kf") == 1);
+    CHECK(legend_layers(svg).count("layer-obstacles") == 0);
+    CHECK(ids(svg, "scale-bar").size() == 1);
+    // Deterministic: the same records give the same bytes.
+    CHECK(flight(false).render(po) == svg);
+    // Coordinates at 0.1 px.
+    CHECK_FALSE(std::regex_search(svg, std::regex("[0-9]\\.[0-9]{2,}[ ,\"]")));
+}
+
+TEST_CASE("a climb adds the side view; panels can be chosen and are refused without data", "[plot][render]") {
+    plot::Scene s = flight(true);
+    CHECK(s.auto_panels().side);
+    plot::PlotOptions po;
+    po.panels = plot::parse_panels("side");
+    const std::string svg = s.render(po);
+    CHECK(ids(svg, "panel-") == std::set<std::string>{"panel-side"});
+    CHECK(ids(svg, "side-").count("side-nav-kf") == 1);
+    po.panels = plot::parse_panels("top,errors");
+    CHECK_THROWS_AS(s.render(po), core::DataError);
+    CHECK_THROWS_AS(plot::parse_panels("top,map"), core::UsageError);
+    CHECK_FALSE(plot::parse_panels("auto").has_value());
+}
+
+TEST_CASE("a planned mission over obstacles and zones", "[plot][render]") {
+    plot::Scene s;
+    s.begin_input("plan.jsonl");
+    rec::Mission m;
+    m.name = "m";
+    m.lat_min_rad = deg2rad(47.397);
+    m.lat_max_rad = deg2rad(47.399);
+    m.lon_min_rad = deg2rad(8.544);
+    m.lon_max_rad = deg2rad(8.547);
+    s.add(rec::Record(m));
+    s.add(rec::Record(rec::Plan{}));
+    const double pts[4][3] = {{47.398, 8.5445, 20}, {47.3984, 8.5455, 40}, {47.398, 8.5465, 20}, {47.398, 8.5445, 20}};
+    for (int i = 0; i < 4; ++i) {
+        rec::Waypoint w;
+        w.seq = i;
+        w.lat_rad = deg2rad(pts[i][0]);
+        w.lon_rad = deg2rad(pts[i][1]);
+        w.alt_m = pts[i][2];
+        if (i == 1) w.inserted = true;
+        s.add(rec::Record(w));
+    }
+    rec::Obstacle o;
+    o.polygon = {{deg2rad(47.3978), deg2rad(8.5452)}, {deg2rad(47.3978), deg2rad(8.5457)},
+                 {deg2rad(47.3982), deg2rad(8.5457)}, {deg2rad(47.3982), deg2rad(8.5452)}};
+    o.top_m = 30;
+    s.add(rec::Record(o));
+    rec::Nofly z;
+    z.lat_min_rad = deg2rad(47.3972);
+    z.lat_max_rad = deg2rad(47.3975);
+    z.lon_min_rad = deg2rad(8.5458);
+    z.lon_max_rad = deg2rad(8.5466);
+    s.add(rec::Record(z));
+    const plot::Panels p = s.auto_panels();
+    CHECK(p.top);
+    CHECK(p.side);
+    const std::string svg = s.render({});
+    const auto layers = ids(svg, "layer-");
+    for (const char* id : {"layer-plan", "layer-waypoints", "layer-obstacles", "layer-nofly", "layer-envelope"}) {
+        CHECK(layers.count(id) == 1);
+        CHECK(legend_layers(svg).count(id) == 1);
+    }
+    CHECK(legend_layers(svg).size() == 5);
+    // The path crosses the building: the side view shows it.
+    CHECK(ids(svg, "side-").count("side-obstacles") == 1);
+    // Home and the last way-point share a spot and one label; the inserted point has none.
+    CHECK(svg.find(">0,2</text>") != std::string::npos);
+    CHECK(svg.find("class=\"turn-point\"") != std::string::npos);
+}
+
+TEST_CASE("svg helpers: escaping, 0.1 px numbers, nice steps", "[plot][svg]") {
+    CHECK(plot::xml_escape("a<b>&'\"\x01") == "a&lt;b&gt;&amp;&apos;&quot; ");
+    CHECK(plot::px(12.34) == "12.3");
+    CHECK(plot::px(4.0) == "4");
+    CHECK(plot::px(-0.04) == "0");
+    CHECK(plot::px(-2.56) == "-2.6");
+    CHECK(plot::nice_step(100, 5) == 20);
+    CHECK(plot::nice_step(0.0031, 5) == Approx(0.0005));
+    CHECK(plot::tick_label(47.3985, 0.0005) == "47.3985");
+    CHECK(plot::ticks(-1.0, 1.0, 0.5).size() == 5);
+}
