@@ -255,6 +255,14 @@ private:
     void check_gap(ins::ImuSample& s) {
         if (!last_t_) return;
         const double gap = (s.t_s - s.dt_s) - *last_t_;
+        // A sample whose interval mostly lies before the previous one ended (a duplicated record,
+        // or overlapping timestamps) would integrate the same motion twice: refused, never
+        // integrated silently. Half a sample of jitter is tolerated (real logs show none).
+        if (-gap > 0.5 * s.dt_s) {
+            throw core::DataError(reader_->where(), fmt::format(
+                "field \"t_s\": imu sample {} s (dt {} s) starts {:.6g} s before the previous one ended at {} s "
+                "(a duplicated or overlapping record)", s.t_s, s.dt_s, -gap, *last_t_));
+        }
         if (gap > opt_.max_gap_s) {
             const std::string what = fmt::format("gap of {:.6g} s in the imu samples before t = {} s (--max-gap-s {})",
                                                  gap, s.t_s, opt_.max_gap_s);
