@@ -558,8 +558,8 @@ void Renderer::top(const Box& b) {
     }
     if (drawn("layer-waypoints")) {
         put(o_, "<g id=\"layer-waypoints\">\n");
-        // Way-points drawn on the same spot (a mission's home and its landing) share one
-        // label, "0,4".
+        // Way-points drawn on the same spot (a mission's home and its landing, or missions
+        // drawn over each other) share one label, "0,4".
         std::vector<std::pair<XY, std::string>> marks;
         for (const auto& m : s_.missions) {
             int no = 0;
@@ -570,7 +570,9 @@ void Renderer::top(const Box& b) {
                     return std::hypot(mk.first.first - p.first, mk.first.second - p.second) < 3.0;
                 });
                 if (same != marks.end()) {
-                    same->second += fmt::format(",{}", no++);
+                    const std::string label = fmt::format("{}", no++);
+                    const std::string list = "," + same->second + ",";
+                    if (list.find("," + label + ",") == std::string::npos) same->second += "," + label;
                 } else {
                     marks.push_back({p, fmt::format("{}", no++)});
                 }

@@ -85,7 +85,7 @@ TEST_CASE("a flight draws its layers, each named once in the legend", "[plot][re
     CHECK_FALSE(std::regex_search(svg, std::regex("[0-9]\\.[0-9]{2,}[ ,\"]")));
 }
 
-TEST_CASE("a climb adds the side view; panels can be chosen and are refused without data", "[plot][render]") {
+TEST_CASE("a climb adds the side view, panels can be chosen and are refused without data", "[plot][render]") {
     plot::Scene s = flight(true);
     CHECK(s.auto_panels().side);
     plot::PlotOptions po;
