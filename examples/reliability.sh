@@ -4,7 +4,7 @@
 #
 #   examples/reliability.sh [BUILD] [faults|load|all]     (default: build all)
 #
-# Environment: LOAD_RECORDS (10000000), SMALL_RECORDS (1000000), MISSIONS (1000), KILL_TRIALS (200).
+# Environment: LOAD_RECORDS (10000000), SMALL_RECORDS (1000000), MISSIONS (1000), KILL_TRIALS (500).
 set -u -o pipefail
 src=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${1:-build}
@@ -102,7 +102,7 @@ faults_table() {
   for s in output inplace inputs serial link_silent; do
     bash "$faults/$s.sh" "$tools" "$src" --table
   done
-  KILL_TRIALS=${KILL_TRIALS:-200} bash "$faults/kill9.sh" "$tools" "$src" --table
+  KILL_TRIALS=${KILL_TRIALS:-500} bash "$faults/kill9.sh" "$tools" "$src" --table
   if [ -x "$build/tests/fault_truncation" ]; then
     "$build/tests/fault_truncation" --table --stride 1
   else

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # kill -9 during mission-edit -i at random moments: after every trial the file is the old or the
-# new version (sha256), never partial, and the next edit goes through. KILL_TRIALS trials (50 under
-# ctest; examples/reliability.sh runs 200), random delays 0-70 ms from a fixed seed (an edit of this
+# new version (sha256), never partial, and the next edit goes through. KILL_TRIALS trials (200, about
+# 16 s; also under ctest), random delays 0-70 ms from a fixed seed (an edit of this
 # 5000-way-point mission takes about 50 ms, most of it fsync).
 . "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
-trials=${KILL_TRIALS:-50}
+trials=${KILL_TRIALS:-200}
 RANDOM=${KILL_SEED:-10}
 
 python3 - <<'PY'
