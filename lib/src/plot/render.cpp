@@ -207,7 +207,18 @@ void legend(std::string& o, const std::string& id, double x, double y, const std
                     px(sx + 13), px(sy + 3));
                 break;
         }
-        put(o, "<text x=\"{}\" y=\"{}\" font-size=\"12\">{}</text></g>\n", px(sx + 34), px(sy + 4), xml_escape(e.label));
+        // The box is 176 px wide: longer labels are cut (by characters, not bytes, for UTF-8).
+        std::string label;
+        std::size_t chars = 0;
+        for (std::size_t i = 0; i < e.label.size(); ++i) {
+            const bool lead = (static_cast<unsigned char>(e.label[i]) & 0xC0) != 0x80;
+            if (lead && ++chars > 22) {
+                label += "…";
+                break;
+            }
+            label += e.label[i];
+        }
+        put(o, "<text x=\"{}\" y=\"{}\" font-size=\"12\">{}</text></g>\n", px(sx + 34), px(sy + 4), xml_escape(label));
         yy += row;
     }
     put(o, "</g>\n");
@@ -788,18 +799,26 @@ void Renderer::errors(const Box& b) {
     put(o_, "<g id=\"panel-errors\">\n");
     for (int r = 0; r < rows; ++r) {
         const Box rb{b.x, b.y + r * (row_h + row_gap), b.w, row_h};
-        double y_lo = inf, y_hi = -inf;
+        // Symmetric about 0: every error is shown, and the 3 sigma bound once it has converged
+        // (from the first epoch where it is at most its median on): a filter's initial
+        // uncertainty would otherwise flatten the rest, so it is clipped.
+        double err_max = 0, lim = 0;
         for (const auto& d : data) {
+            std::vector<double> sig3;
             for (std::size_t i = 0; i < d.size(); i += 7) {
-                for (double v : {d[i + 1 + r], 3 * d[i + 4 + r], -3 * d[i + 4 + r]}) {
-                    if (std::isfinite(v)) {
-                        y_lo = std::min(y_lo, v);
-                        y_hi = std::max(y_hi, v);
-                    }
-                }
+                if (std::isfinite(d[i + 1 + r])) err_max = std::max(err_max, std::abs(d[i + 1 + r]));
+                if (std::isfinite(d[i + 4 + r])) sig3.push_back(3 * d[i + 4 + r]);
             }
+            if (sig3.empty()) continue;
+            std::vector<double> sorted = sig3;
+            const auto mid = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
+            std::nth_element(sorted.begin(), mid, sorted.end());
+            auto from = std::find_if(sig3.begin(), sig3.end(), [&](double v) { return v <= *mid; });
+            lim = std::max(lim, *std::max_element(from, sig3.end()));
         }
-        pad_range(y_lo, y_hi, 0.05, 0.02);
+        lim = std::max(lim, err_max);
+        double y_lo = -lim, y_hi = lim;
+        pad_range(y_lo, y_hi, 0.06, 0.02);
         const Lin Y{y_lo, y_hi, rb.y + rb.h, rb.y};
         const std::string clip = fmt::format("clip-errors-{}", r);
         clip_path(o_, clip, rb);

@@ -16,7 +16,8 @@ double opt(const std::optional<double>& v) { return v ? *v : nan; }
 
 }  // namespace
 
-void Track::add(double t_s, double lat_rad, double lon_rad, double h_m) {
+void Track::add(double t_s, double lat_rad, double lon_rad, double h_m, double min_step_m) {
+    bool moved = true;
     if (have_prev) {
         // Along-track distance: the horizontal step in the local NED frame of the previous point,
         // dN = dlat (R_N + h), dE = dlon (R_E + h) cos lat (Groves (2013) eq. 2.111 integrated
@@ -27,11 +28,15 @@ void Track::add(double t_s, double lat_rad, double lon_rad, double h_m) {
         if (dlon < -geo_pi) dlon += 2 * geo_pi;
         const double dn = dlat * (geo::meridian_radius_m(lat_rad) + h_m);
         const double de = dlon * (geo::transverse_radius_m(lat_rad) + h_m) * std::cos(lat_rad);
-        dist_m += std::hypot(dn, de);
+        const double step_m = std::hypot(dn, de);
+        moved = step_m >= min_step_m;
+        if (moved) dist_m += step_m;
     }
     have_prev = true;
-    prev_lat_rad = lat_rad;
-    prev_lon_rad = lon_rad;
+    if (moved) {
+        prev_lat_rad = lat_rad;
+        prev_lon_rad = lon_rad;
+    }
     h_min_m = std::min(h_min_m, h_m);
     h_max_m = std::max(h_max_m, h_m);
     pts.add({lat_rad, lon_rad, h_m, t_s, dist_m});
@@ -102,7 +107,10 @@ bool Scene::add(const rec::Record& r) {
             m.gps->input_no = m.input_no;
         }
         if (m.gps->input_no != m.input_no) return false;  // as for nav sources: the first input's fixes
-        m.gps->add(g->t_s, g->lat_rad, g->lon_rad, g->h_m);
+        // A step counts towards the along-track distance when it exceeds 3 horizontal sigma of
+        // the fix (3 m when the fix gives none).
+        const double sigma_m = g->pos_n_std_m && g->pos_e_std_m ? std::max(*g->pos_n_std_m, *g->pos_e_std_m) : 1.0;
+        m.gps->add(g->t_s, g->lat_rad, g->lon_rad, g->h_m, 3.0 * sigma_m);
         return true;
     }
     if (const auto* e = std::get_if<rec::NavError>(&r)) {

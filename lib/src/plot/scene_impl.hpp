@@ -17,7 +17,10 @@ constexpr double geo_pi = 3.14159265358979323846;
 /// A positioned stream (one nav source, or the GPS fixes): lat, lon, h, t, along-track distance.
 struct Track {
     Track(std::string src, std::size_t max_points) : source(std::move(src)), pts(5, max_points) {}
-    void add(double t_s, double lat_rad, double lon_rad, double h_m);
+    /// Appends a point; the along-track distance grows only when the point is `min_step_m` or
+    /// more from the last point that counted (so that the noise of GPS fixes at rest does not
+    /// add up to distance).
+    void add(double t_s, double lat_rad, double lon_rad, double h_m, double min_step_m = 0.0);
 
     std::string source;
     int input_no = 0;  ///< a source in a further input is a further track (its line does not join)
