@@ -599,8 +599,8 @@ void Renderer::top(const Box& b) {
         put(o_, "</g>\n");
     }
     put(o_, "</g>\n");
-    // Scale bar: a round length of at most a fifth of the panel width.
-    const double target_m = 0.2 * b.w / scale;
+    // Scale bar: a round length (1, 2 or 5 x 10^k m) of at most 0.3 of the panel width.
+    const double target_m = 0.3 * b.w / scale;
     const double mag = std::pow(10.0, std::floor(std::log10(target_m)));
     const double f = target_m / mag;
     const double len_m = (f >= 5 ? 5 : f >= 2 ? 2 : 1) * mag;
