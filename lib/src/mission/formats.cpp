@@ -358,6 +358,16 @@ std::vector<std::string> lines_of(std::string_view text) {
     return out;
 }
 
+/// A MAVLink command or frame number read as a double: an integer in 0..65535 (MAV_CMD is a
+/// uint16, MAV_FRAME a uint8), so that the conversion to int is defined.
+int command_int(double v, const std::string& where, const char* field) {
+    if (std::isnan(v)) throw core::DataError(where, std::string("field \"") + field + "\": missing");
+    if (!(v >= 0 && v <= 65535 && v == std::floor(v))) {
+        throw core::DataError(where, std::string("field \"") + field + "\": expected an integer 0..65535, got " + shortest(v));
+    }
+    return static_cast<int>(v);
+}
+
 bool known_task(const std::string& t) {
     static const char* tasks[] = {"none", "hover", "loiter", "search_building", "locate_window",
                                   "search_area", "land", "takeoff", "rtl"};
@@ -473,8 +483,8 @@ Imported read_wpl(std::string_view text, const std::string& src, const ImportOpt
         double v[12];
         for (int k = 0; k < 12; ++k) v[k] = number(f[static_cast<std::size_t>(k)], where, names[k]);
         Item it;
-        it.frame = static_cast<int>(v[2]);
-        it.command = static_cast<int>(v[3]);
+        it.frame = command_int(v[2], where, names[2]);
+        it.command = command_int(v[3], where, names[3]);
         for (int k = 0; k < 4; ++k) it.p[k] = v[4 + k];
         it.lat_deg = v[8];
         it.lon_deg = v[9];
@@ -763,8 +773,8 @@ Imported read_plan(std::string_view text, const std::string& src, const ImportOp
         }
         Item it;
         it.where = where;
-        it.command = static_cast<int>(jnum(e.value("command", json()), where, "command"));
-        it.frame = static_cast<int>(jnum(e.value("frame", json()), where, "frame"));
+        it.command = command_int(jnum(e.value("command", json()), where, "command"), where, "command");
+        it.frame = command_int(jnum(e.value("frame", json()), where, "frame"), where, "frame");
         const json p = e.value("params", json::array());
         if (!p.is_array() || (p.size() != 7 && p.size() != 4)) throw core::DataError(where, "field \"params\": expected 7 (or 4) values");
         for (int q = 0; q < 4; ++q) it.p[q] = jnum(p[static_cast<std::size_t>(q)], where, "params");
@@ -818,6 +828,8 @@ Imported read_plan(std::string_view text, const std::string& src, const ImportOp
         if (!centre.is_array() || centre.size() < 2) throw core::DataError(where, "circle: expected \"center\": [lat, lon]");
         const double lat = jnum(centre[0], where, "center"), lon = jnum(centre[1], where, "center");
         const double r = jnum(c.value("radius", json()), where, "radius");
+        if (!std::isfinite(lat) || !std::isfinite(lon)) throw core::DataError(where, "field \"center\": expected [lat, lon] numbers");
+        if (!(r > 0) || !std::isfinite(r)) throw core::DataError(where, "field \"radius\": expected a positive number, got " + c.value("radius", json()).dump());
         if (cj.value("inclusion", true)) {
             // An inclusion circle becomes the envelope box around it.
             rec::Mission tmp;
@@ -1016,11 +1028,17 @@ Imported read_geojson(std::string_view text, const std::string& src, const Impor
 }  // namespace
 
 Imported import_mission(std::string_view text, Interchange f, const std::string& source, const ImportOptions& o) {
-    switch (f) {
-        case Interchange::thesis: return read_thesis(text, source, o);
-        case Interchange::plan: return read_plan(text, source, o);
-        case Interchange::wpl: return read_wpl(text, source, o);
-        case Interchange::geojson: return read_geojson(text, source, o);
+    try {
+        switch (f) {
+            case Interchange::thesis: return read_thesis(text, source, o);
+            case Interchange::plan: return read_plan(text, source, o);
+            case Interchange::wpl: return read_wpl(text, source, o);
+            case Interchange::geojson: return read_geojson(text, source, o);
+        }
+    } catch (const json::exception& e) {
+        // Valid JSON of another shape than the readers walk (an item that is not an object, a
+        // name that is a number): nlohmann's type errors become data errors naming the source.
+        throw core::DataError(source, std::string("unexpected JSON structure: ") + e.what());
     }
     throw core::InternalError("unknown interchange format");
 }
