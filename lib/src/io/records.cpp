@@ -734,17 +734,20 @@ struct RecordReader::Impl {
     void set_columns(std::string_view line) {
         std::string err = split_csv(line, cells, cell_scratch);
         if (!err.empty()) throw DataError(where(), err);
-        columns.assign(cells.begin(), cells.end());
-        column_line.assign(line);
-        type_col = -1;
-        for (std::size_t c = 0; c < columns.size(); ++c) {
-            if (columns[c].empty()) throw DataError(where(), fmt::format("column {} has no name", c + 1));
-            if (std::find(columns.begin(), columns.begin() + static_cast<long>(c), columns[c]) !=
-                columns.begin() + static_cast<long>(c)) {
-                throw DataError(where(), fmt::format("column \"{}\" appears twice", columns[c]));
+        // Checked before it replaces the columns: a refused row (skipped with keep_going) must
+        // not leave its columns in place, so the next row is taken as the column row.
+        std::vector<std::string> cols(cells.begin(), cells.end());
+        int tc = -1;
+        for (std::size_t c = 0; c < cols.size(); ++c) {
+            if (cols[c].empty()) throw DataError(where(), fmt::format("column {} has no name", c + 1));
+            if (std::find(cols.begin(), cols.begin() + static_cast<long>(c), cols[c]) != cols.begin() + static_cast<long>(c)) {
+                throw DataError(where(), fmt::format("column \"{}\" appears twice", cols[c]));
             }
-            if (columns[c] == "type") type_col = static_cast<int>(c);
+            if (cols[c] == "type") tc = static_cast<int>(c);
         }
+        columns = std::move(cols);
+        column_line.assign(line);
+        type_col = tc;
         col_mapped.fill(false);
     }
 
