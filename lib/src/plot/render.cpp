@@ -685,12 +685,39 @@ void Renderer::side(const Box& b) {
         }
         paths.push_back(std::move(p));
     }
-    auto see_track = [&](const Track& t) {
-        x_hi = std::max(x_hi, t.dist_m);
-        if (t.pts.seen()) {
-            y_lo = std::min(y_lo, t.h_min_m);
-            y_hi = std::max(y_hi, t.h_max_m);
+    // Timed layers share one distance axis: the along-track distance of the reference track
+    // (truth, else reference, else the first nav source) at each point's time, interpolated
+    // linearly; so a drifting or noisy layer is drawn where the vehicle was at that time. Outside
+    // the reference's time span, and without any nav track, a layer's own distance is used.
+    const Track* ref = nullptr;
+    for (const char* want : {"truth", "reference"}) {
+        for (const auto& t : s_.tracks) {
+            if (!ref && t.source == want && t.pts.seen() >= 2) ref = &t;
         }
+    }
+    for (const auto& t : s_.tracks) {
+        if (!ref && t.pts.seen() >= 2) ref = &t;
+    }
+    std::vector<XY> ref_td;  // (t, distance)
+    if (ref) {
+        const auto pts = ref->pts.points();
+        for (std::size_t i = 0; i < pts.size(); i += 5) ref_td.push_back({pts[i + 3], pts[i + 4]});
+    }
+    auto dist_at = [&](double t_s, double own_m) {
+        if (ref_td.size() < 2 || !(t_s >= ref_td.front().first) || !(t_s <= ref_td.back().first)) return own_m;
+        auto hi = std::lower_bound(ref_td.begin(), ref_td.end(), XY{t_s, -inf});
+        if (hi == ref_td.begin()) return hi->second;
+        auto lo = hi - 1;
+        const double span = hi->first - lo->first;
+        return span > 0 ? lo->second + (t_s - lo->first) / span * (hi->second - lo->second) : lo->second;
+    };
+    auto see_track = [&](const Track& t) {
+        if (!t.pts.seen()) return;
+        const auto pts = t.pts.points();
+        x_hi = std::max(x_hi, dist_at(pts[pts.size() - 2], t.dist_m));
+        if (!ref_td.empty() && pts[3] < ref_td.front().first) x_hi = std::max(x_hi, t.dist_m);
+        y_lo = std::min(y_lo, t.h_min_m);
+        y_hi = std::max(y_hi, t.h_max_m);
     };
     for (const auto& t : s_.tracks) see_track(t);
     if (s_.gps) see_track(*s_.gps);
@@ -739,7 +766,7 @@ void Renderer::side(const Box& b) {
         put(o_, "<g id=\"side-{}\" class=\"side-{}\">\n", nav_ids_[k], nav_layer(t.source));
         const auto pts = t.pts.points();
         std::vector<XY> line;
-        for (std::size_t i = 0; i < pts.size(); i += 5) line.push_back({X(pts[i + 4]), Y(pts[i + 2])});
+        for (std::size_t i = 0; i < pts.size(); i += 5) line.push_back({X(dist_at(pts[i + 3], pts[i + 4])), Y(pts[i + 2])});
         polyline(o_, line, stroke(nav_styles_[k]));
         put(o_, "</g>\n");
     };
@@ -750,7 +777,7 @@ void Renderer::side(const Box& b) {
         put(o_, "<g id=\"side-gps\">\n");
         const auto pts = s_.gps->pts.points();
         std::vector<XY> v;
-        for (std::size_t i = 0; i < pts.size(); i += 5) v.push_back({X(pts[i + 4]), Y(pts[i + 2])});
+        for (std::size_t i = 0; i < pts.size(); i += 5) v.push_back({X(dist_at(pts[i + 3], pts[i + 4])), Y(pts[i + 2])});
         dots(o_, v, 1.8, green);
         put(o_, "</g>\n");
     }
