@@ -46,6 +46,11 @@ run_cases() {
   local st
   st=$(python3 "$FAULTS/closed_pipe.py" bash -c "exec $cmd" 2>err)
   check_status "$tool: closed pipe" "$cmd | (closed)" 141 "" "$st"
+  # The literal form, where the output is larger than a pipe's buffer (so the end is certain).
+  if [ "$(bash -c "$cmd" 2>/dev/null | wc -c)" -gt 200000 ]; then
+    bash -c "exec $cmd" 2>err | head -c 10 >/dev/null
+    check_status "$tool: | head -c 10" "$cmd | head -c 10" 141 "" "${PIPESTATUS[0]}"
+  fi
   st=$(python3 "$FAULTS/closed_pipe.py" --ignore-sigpipe bash -c "exec $cmd" 2>err)
   check_status "$tool: closed pipe, SIGPIPE ignored" "$cmd | (closed, SIGPIPE ignored)" 74 "stdout: write error: Broken pipe" "$st"
   bash -c "$cmd -o afile/out.jsonl" 2>err >/dev/null; check_status "$tool: cannot create" "$cmd -o afile/out.jsonl" 73 afile/out.jsonl $?
