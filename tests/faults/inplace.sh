@@ -32,6 +32,16 @@ result "in-place: path under a regular file" "mission-edit -i afile/m.jsonl add 
 # stdout on a full disk for a read-only subcommand on the file.
 mission-edit -i m.jsonl list >/dev/full 2>err; after "in-place: list > /dev/full" "mission-edit -i m.jsonl list > /dev/full" 74 $? .
 
+st=$(python3 "$FAULTS/closed_pipe.py" mission-edit -i m.jsonl list 2>err)
+after "in-place: list into a closed pipe" "mission-edit -i m.jsonl list | (closed)" 141 "$st" .
+# An edit writes nothing on stdout: a full stdout does not stop it (the file is the new version).
+cp m.jsonl edit.jsonl
+mission-edit -i edit.jsonl add --ne-m 99 0 --alt-m 10 >/dev/full 2>err; st=$?
+mission-edit add --ne-m 99 0 --alt-m 10 <before.jsonl >want.jsonl 2>/dev/null
+ok=1; [ $st = 0 ] && cmp -s edit.jsonl want.jsonl && ok=0
+result "in-place: edit with stdout on /dev/full" "mission-edit -i m.jsonl add ... > /dev/full" "0, the new version" \
+  "status $st, file $(cmp -s edit.jsonl want.jsonl && echo "= new version" || echo "NOT the new version")" $ok
+
 # The file size limit: the temporary file cannot grow to the mission's size (EFBIG).
 size_kib=$(( $(stat -c %s m.jsonl) / 1024 ))
 (trap '' XFSZ; ulimit -f $((size_kib / 2)); exec mission-edit -i m.jsonl add --ne-m 99 0 --alt-m 10) 2>err
@@ -42,7 +52,12 @@ st=$?
 left=$(find . -maxdepth 1 -name '.m.jsonl.*' | wc -l)
 ok=1; cmp -s m.jsonl before.jsonl && [ $st = 153 ] && ok=0
 result "in-place: killed by SIGXFSZ mid-write" "ulimit -f $((size_kib / 2)); mission-edit -i m.jsonl add ..." "153, file unchanged" "status $st, file $(cmp -s m.jsonl before.jsonl && echo unchanged || echo CHANGED), $left temporary left" $ok
-find . -maxdepth 1 -name '.m.jsonl.*' -delete
+# The next edit removes the temporary the killed one left (it holds no lock).
+mission-edit -i m.jsonl add --ne-m 99 0 --alt-m 10 2>err; st=$?
+left2=$(find . -maxdepth 1 -name '.m.jsonl.*' | wc -l)
+ok=1; [ $st = 0 ] && [ "$left" = 1 ] && [ "$left2" = 0 ] && ok=0
+result "in-place: next edit after a killed one" "mission-edit -i m.jsonl add ..." "0, the stale temporary removed" "status $st, $left2 temporary left" $ok
+cp before.jsonl m.jsonl
 
 # Full and read-only file systems (tmpfs), in a private mount namespace.
 if unshare -m true 2>/dev/null; then
