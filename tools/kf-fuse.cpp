@@ -26,6 +26,10 @@ int main(int argc, char** argv) {
     f->add_option("--gps-vel-std-mps", opt.gps_vel_std_mps, "Velocity std for fixes without one; 0: such velocity is unused [m/s]")
         ->capture_default_str()->check(CLI::NonNegativeNumber);
     f->add_flag("--no-gps-vel", opt.no_gps_vel, "Use GPS position only");
+    f->add_option("--gps-outage", opt.gps_outages,
+                  "Simulated outage START:END in the stream's time base (repeatable): fixes inside are neither used "
+                  "nor passed on, and an outage record marks the window [s]")
+        ->allow_extra_args(false);
     auto* n = cmd.add_option_group("Noise (preset, then --config, then these)");
     n->add_option("--preset", opt.preset, "Sensor grade: tactical, consumer, industrial, navigation")->capture_default_str()
         ->check(CLI::IsMember({"tactical", "consumer", "industrial", "navigation"}));
@@ -54,12 +58,20 @@ int main(int argc, char** argv) {
     i->add_option("--align-gyro-tol-dps", opt.align_gyro_tol_dps, "Motion test on |w| [deg/s]")->capture_default_str();
     i->add_option("--max-yaw-std-deg", opt.max_yaw_std_deg, "Gyrocompass only below this expected yaw error [deg]")
         ->capture_default_str();
+    i->add_option("--yaw-course-std-deg", opt.yaw_course_std_deg,
+                  "Smallest std of the yaw taken from the GPS course: how far heading and course may differ [deg]")
+        ->capture_default_str()->check(CLI::Range(0.1, 90.0));
+    i->add_flag("--align-gyro-bias", opt.align_gyro_bias,
+                "Initial gyro bias = the alignment window's mean rate minus the Earth rate (MEMS gyros)");
     i->add_option("--yaw-speed-mps", opt.yaw_speed_mps, "Unknown yaw: take the GPS course once faster than this [m/s]")
         ->capture_default_str()->check(CLI::PositiveNumber);
     auto* a = cmd.add_option_group("Aids");
     a->add_flag("--zupt", opt.zupt, "Zero-velocity and zero-rate updates when the IMU is still (and GPS slow)");
     a->add_option("--zupt-speed-mps", opt.zupt_speed_mps, "ZUPT only while the last GPS speed is below this [m/s]")
         ->capture_default_str();
+    a->add_option("--zupt-gps-age-s", opt.zupt_gps_age_s,
+                  "The GPS speed test applies while the last fix is younger than this; in longer gaps the IMU decides [s]")
+        ->capture_default_str()->check(CLI::PositiveNumber);
     a->add_flag("--nhc", opt.nhc, "Non-holonomic constraint: no sideways or vertical body velocity (ground vehicles)");
     auto* o = cmd.add_option_group("Output");
     o->add_option("--rate-hz", opt.rate_hz, "nav output rate [Hz]")->capture_default_str()->check(CLI::PositiveNumber);

@@ -31,6 +31,9 @@ int main(int argc, char** argv) {
         ->allow_extra_args(false);
     cmd.add_option("--outage-min-s", opt.outage_min_s, "A gap between gps records this long is an outage [s]")
         ->capture_default_str()->check(CLI::PositiveNumber);
+    cmd.add_option("--settle-s", opt.settle_s,
+                   "Re-convergence: the settled error of an outage is the largest from this long after its end to the next [s]")
+        ->capture_default_str()->check(CLI::NonNegativeNumber);
     cmd.add_flag("--json", opt.json, "Write eval and outage records instead of the table");
     cmd.add_option("--errors", opt.errors, "Write per-epoch nav_error records to this file (JSONL, or CSV by extension)");
     auto* g = cmd.add_option_group("Gates (exit status 1 when exceeded)");
@@ -44,6 +47,7 @@ int main(int argc, char** argv) {
     g->add_option("--max-horiz-err-m", opt.max_horiz_err_m, "Largest horizontal error [m]");
     g->add_option("--max-att-err-deg", opt.max_att_err_deg, "Largest roll, pitch or yaw error [deg]");
     g->add_option("--max-outage-drift-m", opt.max_outage_drift_m, "Largest horizontal error in any outage [m]");
+    g->add_option("--max-settled-err-m", opt.max_settled_err_m, "Largest horizontal error --settle-s after any outage [m]");
     g->add_option("--min-within-3sigma", opt.min_within_3sigma, "Smallest share of axis-epochs within 3 sigma [1]")
         ->check(CLI::Range(0.0, 1.0));
     return ohby::cli::run(cmd, argc, argv, [&] {

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "ohby/app/nav_eval.hpp"
 #include "ohby/app/streams.hpp"
 #include "ohby/core/error.hpp"
 #include "ohby/core/units.hpp"
@@ -129,6 +130,8 @@ public:
         }
         if (!(opt_.rate_hz > 0)) throw core::UsageError("--rate-hz must be > 0");
         if (opt_.gps_delay_s < 0 || opt_.gps_delay_s > 2.0) throw core::UsageError("--gps-delay-s must be in [0, 2] s");
+        if (!(opt_.zupt_gps_age_s > 0)) throw core::UsageError("--zupt-gps-age-s must be > 0");
+        for (const std::string& w : opt_.gps_outages) outages_.push_back(parse_interval(w, "--gps-outage"));
     }
 
     int run() {
@@ -150,6 +153,7 @@ public:
                 if (s->in.reader->has_header()) out_.writer->header().time = s->in.reader->header().time;
             }
             where_ = s->in.reader->where();
+            if (!outages_written_) write_outages();
             on_record(std::move(s->r), std::move(s->line), s->in.reader->format());
             s->have = false;
         }
@@ -188,6 +192,7 @@ public:
         }
         report_.info(fmt::format("{} imu samples, {} covariance propagations, {} gps updates accepted, {} rejected, "
                                  "{} zupt, {} nhc", c.samples, c.propagations, c.accepted, c.rejected, c.zupts, c.nhcs));
+        if (!outages_.empty()) report_.info(fmt::format("{} gps record(s) left out in the --gps-outage windows", outage_dropped_));
         std::size_t skipped = 0;
         for (auto& s : sources_) skipped += s.in.reader->skipped();
         if (skipped > 0) report_.warn(fmt::format("{} record(s) skipped", skipped));
@@ -217,9 +222,33 @@ private:
         return best;
     }
 
+    /// One outage record per --gps-outage window, untimed, ahead of the records (nav-eval reads them).
+    void write_outages() {
+        outages_written_ = true;
+        for (auto [a, b] : outages_) {
+            rec::Outage o;
+            o.start_s = a;
+            o.end_s = b;
+            out_.writer->write(rec::Record(o));
+        }
+    }
+
+    bool in_outage(double t_s) const {
+        for (auto [a, b] : outages_) {
+            if (t_s >= a && t_s <= b) return true;
+        }
+        return false;
+    }
+
     void on_record(rec::Record r, std::string line, io::Format fmt) {
         if (const auto t = rec::time_of(r)) latest_t_ = std::max(latest_t_, *t);
-        if (auto* g = std::get_if<rec::Gps>(&r)) on_gps(*g);
+        if (auto* g = std::get_if<rec::Gps>(&r)) {
+            if (in_outage(g->t_s)) {  // a simulated outage: the fix is neither used nor passed on
+                ++outage_dropped_;
+                return;
+            }
+            on_gps(*g);
+        }
         if (auto* n = std::get_if<rec::Nav>(&r)) {
             if (n->source == "ins") {  // ins-run's solution: its first record is our initial state
                 if (!started_ && !init_nav_) init_nav_ = *n;
@@ -248,6 +277,9 @@ private:
                 throw core::DataError(where_, fmt::format("gps record at t = {} s: position std {} m is not > 0", g.t_s, f.pos_std_n[i]));
             }
         }
+        // The ZUPT speed test uses the reported speed whether or not the velocity is fused.
+        last_gps_t_ = f.t_s;
+        if (g.vn_mps && g.ve_mps) last_gps_speed_ = std::hypot(*g.vn_mps, *g.ve_mps);
         if (!opt_.no_gps_vel && g.vn_mps && g.ve_mps && g.vd_mps) {
             double sd = g.vel_std_mps.value_or(opt_.gps_vel_std_mps);
             if (g.vel_std_mps && !(*g.vel_std_mps > 0.0)) {
@@ -256,7 +288,6 @@ private:
             if (sd > 0) {
                 f.v_ea_n = Eigen::Vector3d(*g.vn_mps, *g.ve_mps, *g.vd_mps);
                 f.vel_std_mps = sd;
-                last_gps_speed_ = f.v_ea_n->head<2>().norm();
             }
         }
         fixes_.push_back(f);
@@ -396,9 +427,24 @@ private:
         aligning_ = false;
         if (!yaw_known) noise_.init_yaw_std_rad = core::deg2rad(60.0);
         else noise_.init_yaw_std_rad = yaw_std;
+        ins::ImuErrors e0;
+        if (opt_.align_gyro_bias && opt_.states >= 15) {
+            // Still IMU: w_ib_b = C_n_b w_ie_n + b_g (Groves (2013) section 5.6.1, the bias kept), so
+            // b_g = mean rate - C_n_b w_ie_n. With the yaw unknown the horizontal Earth rate
+            // (omega_ie cos lat) has an unknown direction: it bounds the error, as does the mean's noise.
+            const Eigen::Matrix3d C_b_n = math::quat_to_dcm(st.q_b_n);
+            e0.bg_b = window_.mean_w_ib_b() - C_b_n.transpose() * geo::w_ie_n(st.llh.lat_rad);
+            const double n = static_cast<double>(window_.samples());
+            const double horiz = yaw_known ? 0.0 : geo::wgs84::omega_ie_radps * std::cos(st.llh.lat_rad);
+            const double sd = std::max({horiz, (window_.w_std_radps() / std::sqrt(n)).maxCoeff(), noise_.gyro_bias_std_radps});
+            noise_.init_gyro_bias_std_radps = sd;
+            report_.info(fmt::format("gyro bias from the alignment window: {:.1f} {:.1f} {:.1f} deg/h, std {:.3g} deg/h",
+                                     core::radps2dph(e0.bg_b.x()), core::radps2dph(e0.bg_b.y()),
+                                     core::radps2dph(e0.bg_b.z()), core::radps2dph(sd)));
+        }
         filter_ = kf::make_filter(kfo_, noise_);
         flush_held();  // the window's records come before the first nav record
-        start(st, {}, yaw_known);
+        start(st, e0, yaw_known);
     }
 
     void start(const ins::NavState& st, const ins::ImuErrors& e, bool yaw_known) {
@@ -450,7 +496,11 @@ private:
         const double block_s = block_s_;
         block_w_dt_.setZero();
         block_s_ = 0.0;
-        if (opt_.zupt && still && last_gps_speed_ < opt_.zupt_speed_mps) {
+        // The gps speed test guards against a smooth motion that looks still to the IMU; it lapses
+        // when the last fix is older than --zupt-gps-age-s (an outage), and the IMU test decides.
+        const bool gps_recent = filter_->ins().state().t_s - last_gps_t_ < opt_.zupt_gps_age_s;
+        const bool slow = !gps_recent || last_gps_speed_ < opt_.zupt_speed_mps;
+        if (opt_.zupt && still && slow) {
             log(filter_->update_zupt(0.02));
             log(filter_->update_zaru(block_w, noise_.gyro_arw_radpss / std::sqrt(block_s)));
         } else if (opt_.nhc) {
@@ -462,7 +512,7 @@ private:
         if (!yaw_known_) {
             if (f.v_ea_n && f.v_ea_n->head<2>().norm() >= opt_.yaw_speed_mps) {
                 const double course = std::atan2(f.v_ea_n->y(), f.v_ea_n->x());
-                const double sd = std::max(f.vel_std_mps / f.v_ea_n->head<2>().norm(), deg2rad(2.0));
+                const double sd = std::max(f.vel_std_mps / f.v_ea_n->head<2>().norm(), deg2rad(opt_.yaw_course_std_deg));
                 filter_->reset_yaw(course, sd);
                 yaw_known_ = true;
                 report_.info(fmt::format("yaw {:.2f} deg from the gps course at t = {} s", rad2deg(course), f.t_s));
@@ -565,7 +615,10 @@ private:
     std::optional<double> last_t_;
     ins::StaticWindow window_;
     kf::StillDetector still_;
-    double latest_t_ = -1e300, next_out_t_ = 0.0, last_gps_speed_ = 0.0;
+    double latest_t_ = -1e300, next_out_t_ = 0.0, last_gps_speed_ = 0.0, last_gps_t_ = -1e300;
+    std::vector<std::pair<double, double>> outages_;
+    std::size_t outage_dropped_ = 0;
+    bool outages_written_ = false;
     std::uint64_t aid_count_ = 0;
     Eigen::Vector3d block_w_dt_ = Eigen::Vector3d::Zero();
     double block_s_ = 0.0;

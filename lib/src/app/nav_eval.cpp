@@ -121,6 +121,7 @@ struct Consistency {
 struct OutageAcc {
     double start_s, end_s;
     Stat horiz, vert;
+    Stat settled;  ///< horizontal error from end_s + settle_s to the next outage (re-convergence)
 };
 
 class NavEval {
@@ -128,7 +129,7 @@ public:
     NavEval(const NavEvalOptions& o, const cli::Common& c, core::Reporter& r) : opt_(o), common_(c), report_(r) {
         for (auto [a, b] : opt_.outages) {
             if (!(b > a)) throw core::UsageError(fmt::format("--outage {}:{}: the end must be after the start", a, b));
-            given_.push_back({a, b, {}, {}});
+            given_.push_back({a, b, {}, {}, {}});
         }
     }
 
@@ -222,10 +223,19 @@ private:
                 process_pending();
                 add_reference_estimate(s);
             }
+        } else if (auto* o = std::get_if<rec::Outage>(&r)) {
+            // An outage record (kf-fuse --gps-outage) gives the window; --outage overrides them.
+            if (!opt_.outages.empty()) return;
+            if (!(o->end_s > o->start_s)) {
+                throw core::DataError(opt_.estimate, fmt::format("outage record {}:{}: the end is not after the start",
+                                                                 o->start_s, o->end_s));
+            }
+            given_.push_back({o->start_s, o->end_s, {}, {}, {}});
+            std::sort(given_.begin(), given_.end(), [](const OutageAcc& a, const OutageAcc& b) { return a.start_s < b.start_s; });
         } else if (auto* g = std::get_if<rec::Gps>(&r)) {
             // gps in the estimate stream mark outages (gaps between fixes).
             if (last_gps_t_ && g->t_s - *last_gps_t_ >= opt_.outage_min_s && opt_.outages.empty()) {
-                detected_.push_back({*last_gps_t_, g->t_s, since_gps_h_, since_gps_v_});
+                detected_.push_back({*last_gps_t_, g->t_s, since_gps_h_, since_gps_v_, {}});
             }
             last_gps_t_ = g->t_s;
             since_gps_h_ = Stat{};
@@ -291,12 +301,17 @@ private:
         pos3d_.add(dp.norm());
         since_gps_h_.add(horiz);
         since_gps_v_.add(dp.z());
-        for (auto& o : given_) {
+        for (std::size_t i = 0; i < given_.size(); ++i) {
+            OutageAcc& o = given_[i];
             if (e.t_s >= o.start_s && e.t_s <= o.end_s) {
                 o.horiz.add(horiz);
                 o.vert.add(dp.z());
             }
+            const double next_s = i + 1 < given_.size() ? given_[i + 1].start_s : 1e300;
+            if (e.t_s >= o.end_s + opt_.settle_s && e.t_s < next_s) o.settled.add(horiz);
         }
+        // A detected outage is known at its end; its settled error runs until the next one is detected.
+        if (!detected_.empty() && e.t_s >= detected_.back().end_s + opt_.settle_s) detected_.back().settled.add(horiz);
         rec::NavError ne;
         ne.t_s = e.t_s;
         ne.dn_m = dp.x();
@@ -363,9 +378,11 @@ private:
         return ev;
     }
 
+    const std::vector<OutageAcc>& outage_list() const { return given_.empty() ? detected_ : given_; }
+
     std::vector<rec::Outage> outages() const {
         std::vector<rec::Outage> out;
-        for (const auto& o : opt_.outages.empty() ? detected_ : given_) {
+        for (const auto& o : outage_list()) {
             rec::Outage x;
             x.start_s = o.start_s;
             x.end_s = o.end_s;
@@ -399,11 +416,15 @@ private:
         row("pitch", ev.pitch_rms_rad, ev.pitch_max_rad, rad2deg(1), "deg", 5);
         row("yaw", ev.yaw_rms_rad, ev.yaw_max_rad, rad2deg(1), "deg", 5);
         if (!outs.empty()) {
-            s += fmt::format("outages ({}):\n{:>10}{:>10}{:>16}{:>16}\n", opt_.outages.empty() ? "detected from gps gaps" : "given",
-                             "start s", "end s", "max horiz m", "max vert m");
-            for (const auto& o : outs) {
-                s += fmt::format("{:>10.3f}{:>10.3f}{:>16}{:>16}\n", o.start_s, o.end_s, num(o.max_horiz_m, 1, 3),
-                                 num(o.max_vert_m, 1, 3));
+            const char* from = !opt_.outages.empty() ? "given" : !given_.empty() ? "from outage records" : "detected from gps gaps";
+            s += fmt::format("outages ({}; settled: largest horizontal error from {} s after the end to the next outage):\n"
+                             "{:>12}{:>12}{:>16}{:>16}{:>16}\n",
+                             from, opt_.settle_s, "start s", "end s", "max horiz m", "max vert m", "settled m");
+            const auto& acc = outage_list();
+            for (std::size_t i = 0; i < outs.size(); ++i) {
+                const auto& o = outs[i];
+                s += fmt::format("{:>12.3f}{:>12.3f}{:>16}{:>16}{:>16}\n", o.start_s, o.end_s, num(o.max_horiz_m, 1, 3),
+                                 num(o.max_vert_m, 1, 3), num(acc[i].settled.peak(), 1, 3));
             }
         }
         if (ev.pos_within_1sigma || ev.att_within_1sigma) {
@@ -456,6 +477,13 @@ private:
                 gate(o.max_horiz_m, opt_.max_outage_drift_m, 1,
                      fmt::format("horizontal drift in the outage {:.1f}..{:.1f} s", o.start_s, o.end_s).c_str(),
                      "--max-outage-drift-m", "m");
+            }
+        }
+        if (opt_.max_settled_err_m) {
+            for (const auto& o : outage_list()) {
+                gate(o.settled.peak(), opt_.max_settled_err_m, 1,
+                     fmt::format("horizontal error {} s after the outage {:.1f}..{:.1f} s", opt_.settle_s, o.start_s, o.end_s).c_str(),
+                     "--max-settled-err-m", "m");
             }
         }
         if (opt_.min_within_3sigma) {

@@ -21,6 +21,7 @@ struct KfFuseOptions {
     double gps_pos_std_m = 0.0;           ///< position std when a fix has none (0: a fix without std is an error) [m]
     double gps_vel_std_mps = 0.0;         ///< velocity std when a fix has none (0: velocity without std is not used) [m/s]
     bool no_gps_vel = false;              ///< ignore gps velocity
+    std::vector<std::string> gps_outages; ///< "START:END" in the stream's time base [s]: fixes inside are not used
     // Noise: preset, then the config file, then these options (NaN = not given).
     std::string preset = "tactical";
     std::string config;                   ///< JSON file, keys with units (docs/kf-fuse.md)
@@ -34,9 +35,12 @@ struct KfFuseOptions {
     double align_gyro_tol_dps = 1.0;
     double max_yaw_std_deg = 5.0;         ///< gyrocompass only below this expected yaw error [deg]
     double yaw_speed_mps = 5.0;           ///< unknown yaw: take it from the gps course above this speed [m/s]
+    double yaw_course_std_deg = 2.0;      ///< smallest std of a yaw taken from the gps course (heading vs course) [deg]
+    bool align_gyro_bias = false;         ///< initial gyro bias from the alignment window's mean rate
     // Aids.
     bool zupt = false;                    ///< zero-velocity and zero-rate updates when stationary
     double zupt_speed_mps = 0.3;          ///< ... and the last gps speed is below this [m/s]
+    double zupt_gps_age_s = 2.0;          ///< the gps speed test applies while the last fix is younger than this [s]
     bool nhc = false;                     ///< non-holonomic constraint (ground vehicles)
     // Output.
     double rate_hz = 10.0;                ///< nav output rate [Hz]

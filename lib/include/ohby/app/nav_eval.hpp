@@ -23,12 +23,14 @@ struct NavEvalOptions {
     std::optional<double> from_s, to_s;  ///< absolute time window [s]
     std::vector<std::pair<double, double>> outages;  ///< given outages [s]
     double outage_min_s = 3.0;        ///< a gap between gps records this long is an outage [s]
+    double settle_s = 5.0;            ///< re-convergence: errors from this long after an outage's end [s]
     bool json = false;                ///< eval + outage records instead of the table
     std::string errors;               ///< file for per-epoch nav_error records
     // Gates (exit 1 when exceeded).
     std::optional<double> max_horiz_rms_m, max_vert_rms_m, max_3d_rms_m, max_vel_rms_mps;
     std::optional<double> max_roll_rms_deg, max_pitch_rms_deg, max_yaw_rms_deg, max_outage_drift_m;
     std::optional<double> max_horiz_err_m, max_att_err_deg;  ///< largest errors (drift bars)
+    std::optional<double> max_settled_err_m;  ///< largest horizontal error after re-convergence [m]
     std::optional<double> min_within_3sigma;
 };
 
