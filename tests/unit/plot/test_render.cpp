@@ -1,6 +1,7 @@
 // Unit tests for ohby::plot::Scene: layers drawn, legend, escaping, determinism, panel choice.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <regex>
 #include <set>
 
@@ -158,4 +159,77 @@ TEST_CASE("svg helpers: escaping, 0.1 px numbers, nice steps", "[plot][svg]") {
     CHECK(plot::nice_step(0.0031, 5) == Approx(0.0005));
     CHECK(plot::tick_label(47.3985, 0.0005) == "47.3985");
     CHECK(plot::ticks(-1.0, 1.0, 0.5).size() == 5);
+}
+
+namespace {
+
+/// Points of the polylines inside the group with this id.
+std::vector<std::pair<double, double>> group_points(const std::string& svg, const std::string& id) {
+    std::vector<std::pair<double, double>> out;
+    const auto start = svg.find("<g id=\"" + id + "\"");
+    if (start == std::string::npos) return out;
+    const auto end = svg.find("</g>", start);
+    const std::string g = svg.substr(start, end - start);
+    const std::regex pt("(-?[0-9.]+),(-?[0-9.]+)");
+    for (auto it = std::sregex_iterator(g.begin(), g.end(), pt); it != std::sregex_iterator(); ++it) {
+        out.push_back({std::stod((*it)[1].str()), std::stod((*it)[2].str())});
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("a long track is drawn with a bounded number of points, its extremes kept", "[plot][render]") {
+    plot::Scene s(200);
+    s.begin_input("long");
+    const int n = 200000;
+    for (int i = 0; i < n; ++i) {
+        rec::Nav nav;
+        nav.t_s = i * 0.01;
+        nav.lat_rad = deg2rad(47.4 + 0.001 * std::sin(i * 1e-4));
+        nav.lon_rad = deg2rad(8.55 + 1e-8 * i + (i == 123457 ? 0.002 : 0.0));  // one far spike east
+        nav.h_m = 500;
+        nav.source = "kf";
+        s.add(rec::Record(nav));
+    }
+    plot::PlotOptions po;
+    po.panels = plot::parse_panels("top");
+    const std::string svg = s.render(po);
+    const auto pts = group_points(svg, "layer-nav-kf");
+    CHECK(pts.size() <= 200 + 12);
+    CHECK(pts.size() > 40);
+    // The spike is the easternmost point: it reaches the right of the drawn extent.
+    double x_max = 0, x_second = 0;
+    for (const auto& p : pts) {
+        if (p.first > x_max) x_second = x_max, x_max = p.first;
+        else x_second = std::max(x_second, p.first);
+    }
+    CHECK(x_max - x_second > 50.0);
+}
+
+TEST_CASE("side view: a drifting track is drawn at the truth's distance at its time", "[plot][render]") {
+    plot::Scene s;
+    s.begin_input("drift");
+    for (int i = 0; i <= 100; ++i) {
+        rec::Nav n;
+        n.t_s = i;
+        n.lat_rad = deg2rad(47.4 + 1e-4 * i);  // ~11 m north per second
+        n.lon_rad = deg2rad(8.55);
+        n.h_m = 500 + i;
+        n.source = "truth";
+        s.add(rec::Record(n));
+        n.source = "ins";
+        n.lat_rad = deg2rad(47.4 + 2e-4 * i);  // twice as fast: twice the own distance
+        s.add(rec::Record(n));
+    }
+    plot::PlotOptions po;
+    po.panels = plot::parse_panels("side");
+    const std::string svg = s.render(po);
+    const auto truth = group_points(svg, "side-nav-truth");
+    const auto ins = group_points(svg, "side-nav-ins");
+    REQUIRE(truth.size() >= 2);
+    REQUIRE(ins.size() >= 2);
+    CHECK(ins.front().first == Approx(truth.front().first).margin(0.1));
+    CHECK(ins.back().first == Approx(truth.back().first).margin(0.1));
+    CHECK(ins.back().second == Approx(truth.back().second).margin(0.1));  // same heights
 }
