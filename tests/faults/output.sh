@@ -86,7 +86,7 @@ if [ -z "$only" ] || [ "$only" = mission-upload ]; then
   start_sim ev.jsonl --max-run-s 30
   mu="mission-upload --link udp:127.0.0.1:$PORT --timeout-ms 500"
   if timeout 20 $mu start -i "$SRC/tests/cli/mission-upload/square.jsonl" -q 2>err; then
-    for c in "download" "download --mission-type fence"; do
+    for c in "download" "download --mission-type fence" "status --duration-s 2"; do
       timeout 20 $mu $c >/dev/full 2>err; check_status "mission-upload: full disk, $c" "mission-upload $c > /dev/full" 74 stdout $?
       st=$(timeout 20 python3 "$FAULTS/closed_pipe.py" $mu $c 2>err)
       check_status "mission-upload: closed pipe, $c" "mission-upload $c | (closed)" 141 "" "$st"
