@@ -100,3 +100,21 @@ awk -v t0="$t0" '
       }
     }
   }' "$w"/eval-*.txt | tee "$out/rtklib-walk.txt"
+
+# Why the raised process noise: the same run with GPS throughout (no outages), GPS velocity on,
+# with the published figures alone and with the raised noise.
+{
+echo "GPS throughout, horizontal error against the RTK-fixed epochs, and fixes the gate rejected:"
+for noise in published raised; do
+  args=(--config "$data/imu.json")
+  [ "$noise" = raised ] && args+=(--gyro-arw-dpsh 30 --accel-vrw-mpsh 1.2)
+  "$bin/kf-fuse" -i "$w/imu.jsonl" --gps "$w/gps.jsonl" "${args[@]}" --align-s 2.5 --align-gyro-bias \
+    --yaw-speed-mps 0.8 --yaw-course-std-deg 30 --lever-arm-m 0 -0.05 0 --rate-hz 20 --drop-imu -q \
+    --innovations "$w/innovations-$noise.jsonl" -o "$w/kf-gps-$noise.jsonl"
+  rejected=$(grep -c '"accepted":false' "$w/innovations-$noise.jsonl" || true)
+  updates=$(grep -c '"kind":"gps_' "$w/innovations-$noise.jsonl" || true)
+  "$bin/nav-eval" "$w/kf-gps-$noise.jsonl" --truth "$w/gps.jsonl" \
+    | awk -v n="$noise" -v r="$rejected" -v u="$updates" \
+        '/^horizontal/ { printf "  %-9s RMS %s m, max %s m; %s of %s gps updates rejected\n", n, $2, $3, r, u }'
+done
+} | tee -a "$out/rtklib-walk.txt"
