@@ -18,7 +18,7 @@ print(b + 1, h + 1, file=open("lines", "w"))
 PY
 read -r imu_line gps_line <lines
 # known CASE: a bug found here and not fixed yet (reported); shown in the table, skipped by ctest
-known="kf-fuse: duplicated imu record"
+known=""
 
 # expect CASE CMD WANT WHERE: status WANT and a one-line message naming WHERE
 expect() {

@@ -89,6 +89,12 @@ struct Source {
     }
 };
 
+/// What a gps record reported, fused or not (the course for an unknown yaw).
+struct Reported {
+    std::optional<Eigen::Vector3d> v_n;  ///< antenna velocity [m/s, n]
+    double vel_std_mps = 0.0;            ///< its std, 0 unknown [m/s]
+};
+
 /// An input record waiting for its turn (held while the gps delay window lasts).
 struct Pending {
     rec::Record r;
@@ -131,6 +137,7 @@ public:
         if (!(opt_.rate_hz > 0)) throw core::UsageError("--rate-hz must be > 0");
         if (opt_.gps_delay_s < 0 || opt_.gps_delay_s > 2.0) throw core::UsageError("--gps-delay-s must be in [0, 2] s");
         if (!(opt_.zupt_gps_age_s > 0)) throw core::UsageError("--zupt-gps-age-s must be > 0");
+        if (opt_.restart_at_yaw && opt_.smooth) throw core::UsageError("--restart-at-yaw cannot be combined with --smooth");
         for (const std::string& w : opt_.gps_outages) outages_.push_back(parse_interval(w, "--gps-outage"));
     }
 
@@ -185,7 +192,15 @@ public:
             innov_.writer->finish();
             innov_.out->close();
         }
-        const kf::Counts& c = filter_->counts();
+        kf::Counts c = filter_->counts();  // plus those before a --restart-at-yaw
+        c.samples += counts_before_.samples;
+        c.propagations += counts_before_.propagations;
+        c.accepted += counts_before_.accepted;
+        c.rejected += counts_before_.rejected;
+        c.forced += counts_before_.forced;
+        c.zupts += counts_before_.zupts;
+        c.zarus += counts_before_.zarus;
+        c.nhcs += counts_before_.nhcs;
         if (c.rejected > 0 || c.forced > 0) {
             report_.warn(fmt::format("{} gps update(s) rejected by the chi-square gate, {} accepted after {} rejections in a row",
                                      c.rejected, c.forced, kfo_.max_consecutive_rejects));
@@ -291,6 +306,13 @@ private:
             }
         }
         fixes_.push_back(f);
+        // The reported velocity gives the course (unknown yaw) even when it is not fused.
+        Reported rep;
+        if (g.vn_mps && g.ve_mps) {
+            rep.v_n = Eigen::Vector3d(*g.vn_mps, *g.ve_mps, g.vd_mps.value_or(0.0));
+            rep.vel_std_mps = g.vel_std_mps.value_or(opt_.gps_vel_std_mps);
+        }
+        reported_.push_back(rep);
     }
 
     /// Processes held records whose turn has come (imu samples wait gps_delay_s for late fixes).
@@ -334,6 +356,12 @@ private:
         if (!(s.dt_s > 0)) throw core::DataError(where_, fmt::format("imu record at t = {} s: dt_s {} is not > 0", s.t_s, s.dt_s));
         if (last_t_) {
             const double gap = (s.t_s - s.dt_s) - *last_t_;
+            // A duplicated or overlapping sample would integrate the same motion twice (as in ins-run).
+            if (-gap > 0.5 * s.dt_s) {
+                throw core::DataError(where_, fmt::format(
+                    "field \"t_s\": imu sample {} s (dt {} s) starts {:.6g} s before the previous one ended at {} s "
+                    "(a duplicated or overlapping record)", s.t_s, s.dt_s, -gap, *last_t_));
+            }
             if (gap > opt_.max_gap_s) {
                 throw core::DataError(where_, fmt::format("gap of {:.6g} s in the imu samples before t = {} s (--max-gap-s {})",
                                                           gap, s.t_s, opt_.max_gap_s));
@@ -455,7 +483,10 @@ private:
         yaw_known_ = yaw_known;
         next_out_t_ = st.t_s;
         // Fixes before the start only gave the position.
-        while (!fixes_.empty() && fixes_.front().t_s < st.t_s - 1e-9) fixes_.pop_front();
+        while (!fixes_.empty() && fixes_.front().t_s < st.t_s - 1e-9) {
+            fixes_.pop_front();
+            reported_.pop_front();
+        }
         output();
     }
 
@@ -464,14 +495,16 @@ private:
         for (;;) {
             if (fixes_.empty() || fixes_.front().t_s > s.t_s + 1e-9) break;
             const kf::GpsFix f = fixes_.front();
+            const Reported rep = reported_.front();
             fixes_.pop_front();
+            reported_.pop_front();
             const double t0 = s.t_s - s.dt_s;
             if (f.t_s > t0 + 1e-9 && f.t_s < s.t_s - 1e-9) {
                 auto [a, b] = kf::split_sample(s, f.t_s);
                 predict(a);
                 s = b;
             }
-            apply_fix(f);
+            apply_fix(f, rep);
         }
         predict(s);
     }
@@ -508,17 +541,51 @@ private:
         }
     }
 
-    void apply_fix(const kf::GpsFix& f) {
+    void apply_fix(const kf::GpsFix& f, const Reported& rep) {
         if (!yaw_known_) {
-            if (f.v_ea_n && f.v_ea_n->head<2>().norm() >= opt_.yaw_speed_mps) {
-                const double course = std::atan2(f.v_ea_n->y(), f.v_ea_n->x());
-                const double sd = std::max(f.vel_std_mps / f.v_ea_n->head<2>().norm(), deg2rad(opt_.yaw_course_std_deg));
-                filter_->reset_yaw(course, sd);
+            const double speed = rep.v_n ? rep.v_n->head<2>().norm() : 0.0;
+            if (rep.v_n && speed >= opt_.yaw_speed_mps) {
+                const double course = std::atan2(rep.v_n->y(), rep.v_n->x());
+                const double sd = std::max(rep.vel_std_mps / speed, deg2rad(opt_.yaw_course_std_deg));
                 yaw_known_ = true;
                 report_.info(fmt::format("yaw {:.2f} deg from the gps course at t = {} s", rad2deg(course), f.t_s));
+                if (opt_.restart_at_yaw) {
+                    restart(f, rep, course, sd);
+                    return;
+                }
+                filter_->reset_yaw(course, sd);
+            } else if (opt_.restart_at_yaw && (!rep.v_n || speed >= opt_.zupt_speed_mps)) {
+                return;  // moving with the yaw unknown: a fix would pull the other states through a wrong yaw
             }
         }
         for (const kf::UpdateInfo& i : filter_->update_gps(f)) log(i);
+    }
+
+    /// --restart-at-yaw: starts the filter again at the fix: its position and the reported velocity
+    /// and velocity moved from the antenna to the IMU (lever arm, Groves (2013) eqs. 14.121-14.122
+    /// without the Earth-rate term), the current roll and pitch (the gyros integrate them whatever
+    /// the yaw), the course as yaw, the sensor-error estimates, and the initial covariance.
+    void restart(const kf::GpsFix& f, const Reported& rep, double course_rad, double yaw_std_rad) {
+        const kf::Solution s = filter_->solution();
+        ins::NavState st = s.nav;
+        math::Euler e = math::quat_to_euler(st.q_b_n);
+        e.yaw_rad = course_rad;
+        st.q_b_n = math::euler_to_quat(e);
+        const Eigen::Matrix3d C_b_n = math::quat_to_dcm(st.q_b_n);
+        const Eigen::Vector3d l_n = C_b_n * kfo_.lever_arm_b;
+        const double lat = f.llh.lat_rad;
+        st.llh.lat_rad = lat - l_n.x() / (geo::meridian_radius_m(lat) + f.llh.h_m);
+        st.llh.lon_rad = f.llh.lon_rad - l_n.y() / ((geo::transverse_radius_m(lat) + f.llh.h_m) * std::cos(lat));
+        st.llh.h_m = f.llh.h_m + l_n.z();
+        st.v_eb_n = *rep.v_n - C_b_n * filter_->ins().w_ib_b().cross(kfo_.lever_arm_b);
+        noise_.init_yaw_std_rad = yaw_std_rad;
+        noise_.init_pos_std_m = std::max(noise_.init_pos_std_m, f.pos_std_n.maxCoeff());
+        noise_.init_vel_std_mps = std::max(noise_.init_vel_std_mps, rep.vel_std_mps);
+        const kf::Counts before = filter_->counts();
+        filter_ = kf::make_filter(kfo_, noise_);
+        filter_->init(st, s.imu);
+        counts_before_ = before;
+        report_.info(fmt::format("filter restarted at t = {} s with the course yaw", st.t_s));
     }
 
     void log(const kf::UpdateInfo& i) {
@@ -610,6 +677,7 @@ private:
     std::deque<Pending> pending_;
     std::vector<Pending> held_;
     std::deque<kf::GpsFix> fixes_;
+    std::deque<Reported> reported_;  ///< parallel to fixes_
     std::optional<rec::Nav> init_nav_;
     std::optional<geo::Llh> pos_;
     std::optional<double> last_t_;
@@ -618,6 +686,7 @@ private:
     double latest_t_ = -1e300, next_out_t_ = 0.0, last_gps_speed_ = 0.0, last_gps_t_ = -1e300;
     std::vector<std::pair<double, double>> outages_;
     std::size_t outage_dropped_ = 0;
+    kf::Counts counts_before_;
     bool outages_written_ = false;
     std::uint64_t aid_count_ = 0;
     Eigen::Vector3d block_w_dt_ = Eigen::Vector3d::Zero();
