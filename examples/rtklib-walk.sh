@@ -30,6 +30,7 @@ data=$(cd "$(dirname "$0")" && pwd)/data/rtklib-walk
 mkdir -p "$out"
 w=$out/rtklib-walk
 mkdir -p "$w"
+rm -f "$w"/eval-*.txt
 
 xz -dc "$data/imu_1730_sf.csv.xz" >"$w/imu_1730_sf.csv"
 xz -dc "$data/gnss_1730_sf.pos.xz" >"$w/gnss_1730_sf.pos"
@@ -51,9 +52,12 @@ for win in $windows; do outage_args+=(--gps-outage "$win"); done
 # vibration errors under +-3 m/s^2 steps. The process noise is raised to cover them: ARW
 # 30 deg/sqrt(h) (0.5 deg/sqrt(s)), VRW 1.2 m/s/sqrt(h) (0.02 m/s/sqrt(s)); the gyro bias starts at
 # the still window's mean rate (--align-gyro-bias), and the yaw from the course gets a 30 deg std
-# (a hand-held unit points up to ~60 deg away from where it goes).
+# (a hand-held unit points up to ~60 deg away from where it goes). The walk starts 8 s after the
+# alignment and 3 s before the speed reaches 0.8 m/s: --restart-at-yaw fuses no fixes in those 3 s
+# (they would pull the biases and tilt through a yaw ~140 deg wrong) and restarts the filter at the
+# course yaw.
 common=(--gps "$w/gps.jsonl" --config "$data/imu.json" --gyro-arw-dpsh 30 --accel-vrw-mpsh 1.2
-        --align-s 2.5 --align-gyro-bias --yaw-speed-mps 0.8 --yaw-course-std-deg 30
+        --align-s 2.5 --align-gyro-bias --yaw-speed-mps 0.8 --yaw-course-std-deg 30 --restart-at-yaw
         --lever-arm-m 0 -0.05 0 --rate-hz 20 --drop-imu -q "${outage_args[@]}")
 variants=("vel" "vel+zupt" "novel" "novel+zupt")
 for v in "${variants[@]}"; do
@@ -104,16 +108,17 @@ awk -v t0="$t0" '
 # Why the raised process noise: the same run with GPS throughout (no outages), GPS velocity on,
 # with the published figures alone and with the raised noise.
 {
-echo "GPS throughout, horizontal error against the RTK-fixed epochs, and fixes the gate rejected:"
+echo "GPS throughout, horizontal error against the RTK-fixed epochs from 15 s (after the restart at the"
+echo "course yaw), and the fixes the gate rejected:"
 for noise in published raised; do
   args=(--config "$data/imu.json")
   [ "$noise" = raised ] && args+=(--gyro-arw-dpsh 30 --accel-vrw-mpsh 1.2)
   "$bin/kf-fuse" -i "$w/imu.jsonl" --gps "$w/gps.jsonl" "${args[@]}" --align-s 2.5 --align-gyro-bias \
-    --yaw-speed-mps 0.8 --yaw-course-std-deg 30 --lever-arm-m 0 -0.05 0 --rate-hz 20 --drop-imu -q \
+    --yaw-speed-mps 0.8 --yaw-course-std-deg 30 --restart-at-yaw --lever-arm-m 0 -0.05 0 --rate-hz 20 --drop-imu -q \
     --innovations "$w/innovations-$noise.jsonl" -o "$w/kf-gps-$noise.jsonl"
   rejected=$(grep -c '"accepted":false' "$w/innovations-$noise.jsonl" || true)
   updates=$(grep -c '"kind":"gps_' "$w/innovations-$noise.jsonl" || true)
-  "$bin/nav-eval" "$w/kf-gps-$noise.jsonl" --truth "$w/gps.jsonl" \
+  "$bin/nav-eval" "$w/kf-gps-$noise.jsonl" --truth "$w/gps.jsonl" --from-s "$(awk -v t="$t0" 'BEGIN { printf "%.3f", t + 15 }')" \
     | awk -v n="$noise" -v r="$rejected" -v u="$updates" \
         '/^horizontal/ { printf "  %-9s RMS %s m, max %s m; %s of %s gps updates rejected\n", n, $2, $3, r, u }'
 done

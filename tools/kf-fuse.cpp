@@ -61,6 +61,9 @@ int main(int argc, char** argv) {
     i->add_option("--yaw-course-std-deg", opt.yaw_course_std_deg,
                   "Smallest std of the yaw taken from the GPS course: how far heading and course may differ [deg]")
         ->capture_default_str()->check(CLI::Range(0.1, 90.0));
+    i->add_flag("--restart-at-yaw", opt.restart_at_yaw,
+                "Unknown yaw: fuse no fixes while moving (faster than --zupt-speed-mps) until the course gives the yaw, "
+                "then restart the filter there from the fix (not with --smooth)");
     i->add_flag("--align-gyro-bias", opt.align_gyro_bias,
                 "Initial gyro bias = the alignment window's mean rate minus the Earth rate (MEMS gyros)");
     i->add_option("--yaw-speed-mps", opt.yaw_speed_mps, "Unknown yaw: take the GPS course once faster than this [m/s]")

@@ -561,9 +561,9 @@ private:
         for (const kf::UpdateInfo& i : filter_->update_gps(f)) log(i);
     }
 
-    /// --restart-at-yaw: starts the filter again at the fix: its position and the reported velocity
-    /// and velocity moved from the antenna to the IMU (lever arm, Groves (2013) eqs. 14.121-14.122
-    /// without the Earth-rate term), the current roll and pitch (the gyros integrate them whatever
+    /// --restart-at-yaw: starts the filter again at the fix: its position and reported velocity
+    /// moved from the antenna to the IMU (by l_n = C_b_n l_ba_b, and the velocity by w x l as in
+    /// Groves (2013) eq. 14.122 without the Earth-rate term), the current roll and pitch (the gyros integrate them whatever
     /// the yaw), the course as yaw, the sensor-error estimates, and the initial covariance.
     void restart(const kf::GpsFix& f, const Reported& rep, double course_rad, double yaw_std_rad) {
         const kf::Solution s = filter_->solution();

@@ -35,6 +35,7 @@ struct KfFuseOptions {
     double align_gyro_tol_dps = 1.0;
     double max_yaw_std_deg = 5.0;         ///< gyrocompass only below this expected yaw error [deg]
     double yaw_speed_mps = 5.0;           ///< unknown yaw: take it from the gps course above this speed [m/s]
+    bool restart_at_yaw = false;          ///< unknown yaw: no fixes while moving; restart the filter at the course yaw
     double yaw_course_std_deg = 2.0;      ///< smallest std of a yaw taken from the gps course (heading vs course) [deg]
     bool align_gyro_bias = false;         ///< initial gyro bias from the alignment window's mean rate
     // Aids.
