@@ -94,6 +94,19 @@ struct Ref {
     std::size_t offset = 0;
     bool present() const { return type != Basic::none; }
     double get(const std::uint8_t* d) const { return value_at(d + offset, type); }
+    /// The field as an unsigned count (timestamps [us]): a u64 exactly; another type (a format
+    /// that declares the field otherwise) when it is a finite value in range, else 0 ("no time"),
+    /// so that the conversion is defined.
+    std::uint64_t get_u64(const std::uint8_t* d) const {
+        if (type == Basic::u64) return load<std::uint64_t>(d + offset);
+        const double v = get(d);
+        return v >= 0 && v < 18446744073709551616.0 ? static_cast<std::uint64_t>(v) : 0;
+    }
+    /// The field as an int (enumerations, counts), or `otherwise` when it is not a number in range.
+    int get_int(const std::uint8_t* d, int otherwise) const {
+        const double v = get(d);
+        return v >= -2147483648.0 && v <= 2147483647.0 ? static_cast<int>(v) : otherwise;
+    }
 };
 
 enum class Role { none, imu, gps, att, pos, lpos };
@@ -505,8 +518,7 @@ private:
         ++st_.topics[s.topic].samples;
         std::uint64_t ts = 0;
         if (s.timestamp.present()) {
-            ts = s.timestamp.type == Basic::u64 ? load<std::uint64_t>(d + s.timestamp.offset)
-                                                : static_cast<std::uint64_t>(s.timestamp.get(d));
+            ts = s.timestamp.get_u64(d);
             if (ts > st_.last_us) st_.last_us = ts;
         }
         switch (s.role) {
@@ -566,12 +578,12 @@ private:
         // vehicle_gps_position is the blended/selected receiver; sensor_gps only when it is not logged.
         if (s.gps_is_sensor_gps && have_vehicle_gps_) return;
         std::uint64_t t = ts;
-        if (s.t_sample.present() && s.t_sample.get(d) > 0) t = static_cast<std::uint64_t>(s.t_sample.get(d));
+        if (s.t_sample.present() && s.t_sample.get_u64(d) > 0) t = s.t_sample.get_u64(d);
         if (t == 0) {
             ++st_.no_time;
             return;
         }
-        int fix = static_cast<int>(s.fix.get(d));
+        int fix = s.fix.get_int(d, -1);
         if (fix < 2) {
             ++st_.gps_no_fix;
             return;
@@ -621,7 +633,7 @@ private:
         g.hdop = non_neg(s.hdop, d);
         static const char* const fixes[] = {"none", "none", "2d", "3d", "dgps", "rtk_float", "rtk_fixed"};
         if (fix <= 6) g.fix = fixes[fix];
-        if (s.sats.present()) g.sats = static_cast<std::int64_t>(s.sats.get(d));
+        if (s.sats.present() && s.sats.get_int(d, -1) >= 0) g.sats = s.sats.get_int(d, -1);
         ++st_.gps;
         sink_.gps(g);
     }
@@ -664,7 +676,7 @@ private:
         }
         if (!s.trigger) return;
         std::uint64_t t = ts;
-        if (s.t_sample.present() && s.t_sample.get(d) > 0) t = static_cast<std::uint64_t>(s.t_sample.get(d));
+        if (s.t_sample.present() && s.t_sample.get_u64(d) > 0) t = s.t_sample.get_u64(d);
         if (t == 0) {
             ++st_.no_time;
             return;

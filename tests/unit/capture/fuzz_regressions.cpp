@@ -1,0 +1,79 @@
+// Inputs found by the fuzzers (tests/fuzz) that broke the capture decoders; the same inputs are
+// in tests/fuzz/regressions/<target>/ (behind the targets' control byte) for the fuzz replay.
+#include <catch2/catch.hpp>
+
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "ohby/capture/bytes.hpp"
+#include "ohby/capture/ulog.hpp"
+#include "ohby/core/error.hpp"
+
+using namespace ohby;
+using namespace ohby::capture;
+
+namespace {
+
+struct Keep : Sink {
+    std::vector<rec::Imu> imus;
+    std::vector<rec::Gps> gpss;
+    std::vector<rec::Nav> navs;
+    void imu(const rec::Imu& r) override { imus.push_back(r); }
+    void gps(const rec::Gps& r) override { gpss.push_back(r); }
+    void nav(const rec::Nav& r) override { navs.push_back(r); }
+};
+
+/// A committed regression input without its first (control) byte.
+std::string regression(const std::string& target, const std::string& name) {
+    std::ifstream f(std::string(OHBY_TEST_DATA) + "/../fuzz/regressions/" + target + "/" + name, std::ios::binary);
+    REQUIRE(f.good());
+    std::string s((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    REQUIRE(!s.empty());
+    return s.substr(1);
+}
+
+/// A ULog message: uint16 size, uint8 type, payload.
+std::string ulog_msg(char type, const std::string& payload) {
+    std::string m;
+    m += static_cast<char>(payload.size() & 0xFF);
+    m += static_cast<char>(payload.size() >> 8);
+    m += type;
+    return m + payload;
+}
+
+std::string le(std::uint64_t v, int n) {
+    std::string s;
+    for (int i = 0; i < n; ++i) s += static_cast<char>((v >> (8 * i)) & 0xFF);
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("fuzz: a ULog timestamp_sample of 2^64 - 1 us is read exactly, not through a double") {
+    // fuzz_ulog: UBSan "1.84467e+19 is outside the range of representable values of type
+    // 'unsigned long'": the uint64 timestamp_sample went through a double and was cast back
+    // (on x86-64 to 0, so the fix was dropped as having no time).
+    std::string log = std::string(ulog_magic, 7) + '\x01' + le(1000, 8);
+    log += ulog_msg('F', "vehicle_gps_position:uint64_t timestamp;uint64_t timestamp_sample;int32_t lat;"
+                         "int32_t lon;int32_t alt;uint8_t fix_type;");
+    log += ulog_msg('A', std::string("\0", 1) + le(7, 2) + "vehicle_gps_position");
+    const std::uint64_t max = ~std::uint64_t{0};
+    log += ulog_msg('D', le(7, 2) + le(5000, 8) + le(max, 8) + le(473977000, 4) + le(85456000, 4) + le(488000, 4) + '\x03');
+    MemorySource src(log, "ts.ulg");
+    ByteReader in(src);
+    Keep sink;
+    const UlogStats st = decode_ulog(in, sink);
+    CHECK(st.no_time == 0);
+    REQUIRE(sink.gpss.size() == 1);
+    CHECK(sink.gpss[0].t_s == Approx(static_cast<double>(max) * 1e-6));
+    // The fuzzer's input (a nav trigger topic with such a timestamp_sample) decodes cleanly.
+    MemorySource src2(regression("ulog", "timestamp-sample-2p64"), "fuzz.ulg");
+    ByteReader in2(src2);
+    UlogOptions o;
+    o.keep_going = true;
+    o.nav_topics = {"vehicle_attitude", "vehicle_global_position", "vehicle_attitude_groundtruth",
+                    "vehicle_global_position_groundtruth"};
+    CHECK(decode_ulog(in2, sink, o).imu == 1);
+}
