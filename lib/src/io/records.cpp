@@ -638,10 +638,10 @@ struct RecordReader::Impl {
         if (!err.empty()) throw DataError(where(), json_error(err));
         const JsonMember* type = nullptr;
         for (const auto& m : members) {
-            if (m.key == "type") {
-                type = &m;
-                break;
-            }
+            if (m.key != "type") continue;
+            // A second "type" would be passed through as a field and read back as the type.
+            if (type) field_fail(here(), "type", "appears twice");
+            type = &m;
         }
         if (!type) throw DataError(where(), "record has no \"type\" field");
         if (type->kind != JsonKind::string) field_fail(here(), "type", "expected a string");
@@ -957,7 +957,9 @@ Record from_json(std::string_view line, const std::string& where_name) {
     if (!err.empty()) throw DataError(where.str(), json_error(err));
     const JsonMember* type = nullptr;
     for (const auto& m : members) {
-        if (m.key == "type") type = &m;
+        if (m.key != "type") continue;
+        if (type) field_fail(where, "type", "appears twice");
+        type = &m;
     }
     if (!type || type->kind != JsonKind::string) throw DataError(where.str(), "record has no \"type\" string");
     std::string type_name = type->escaped ? unescape(type->raw) : std::string(type->raw);

@@ -60,3 +60,22 @@ TEST_CASE("fuzz: a refused CSV column row does not stay the column row", "[recor
     REQUIRE(std::holds_alternative<rec::Imu>(recs[0]));
     CHECK(std::get<rec::Imu>(recs[0]).fz_mps2 == -9.8);
 }
+
+TEST_CASE("fuzz: a JSON record with two \"type\" members is refused", "[records][jsonl]") {
+    // fuzz_jsonl: the reader took the first "type" and passed the second through as a field of
+    // an unknown record; written out and read again, the second one was taken as the type.
+    const std::string line = R"({"type":"headerde 2","tIme":"gps_sow","type":"Clayton"})";
+    io::ReaderOptions strict;
+    strict.format = io::Format::jsonl;
+    CHECK_THROWS_AS(read_text(line + "\n", strict), core::DataError);
+    CHECK_THROWS_WITH(read_text(line + "\n", strict), Catch::Contains(":1: field \"type\": appears twice"));
+    CHECK_THROWS_WITH(io::from_json(line, "x"), Catch::Contains("field \"type\": appears twice"));
+    CHECK_THROWS_WITH(io::from_json(R"({"type":"imu","type":"imu","t_s":1})", "x"), Catch::Contains("appears twice"));
+    io::ReaderOptions keep = strict;
+    keep.keep_going = true;
+    std::size_t skipped = 0;
+    const auto recs = read_text(line + "\n" + R"({"type":"note","text":"kept"})" + "\n", keep, &skipped);
+    CHECK(skipped == 1);
+    REQUIRE(recs.size() == 1);
+    CHECK(std::get<rec::Other>(recs[0]).type == "note");
+}
