@@ -277,7 +277,11 @@ private:
         return ti.ms_time ? t / 1e3 : t / 1e6;
     }
     int instance(const TypeInfo& ti, const std::uint8_t* p) const {
-        return ti.inst >= 0 ? static_cast<int>(dataflash_number(ti.f, ti.inst, p)) + ti.inst_value : ti.inst_value;
+        if (ti.inst < 0) return ti.inst_value;
+        const double v = dataflash_number(ti.f, ti.inst, p);
+        // An instance column of float type (a damaged FMT) holding no small count: no instance.
+        if (!(v >= 0 && v <= 255)) return -1;
+        return static_cast<int>(v) + ti.inst_value;
     }
 
     void imu(const TypeInfo& ti, const std::uint8_t* p) {
@@ -314,7 +318,8 @@ private:
 
     void gps(const TypeInfo& ti, const std::uint8_t* p) {
         if (instance(ti, p) != 0) return;
-        int status = static_cast<int>(num(ti, 0, p));
+        const double status_v = num(ti, 0, p);
+        const int status = status_v >= 0 && status_v <= 255 ? static_cast<int>(status_v) : 0;  // NaN: no fix
         if (status < 2) {
             ++st_.gps_no_fix;
             return;
@@ -345,7 +350,7 @@ private:
         }
         static const char* const fixes[] = {"none", "none", "2d", "3d", "dgps", "rtk_float", "rtk_fixed"};
         if (status <= 6) g.fix = fixes[status];
-        if (ti.c[7] >= 0) g.sats = static_cast<std::int64_t>(num(ti, 7, p));
+        if (ti.c[7] >= 0 && num(ti, 7, p) >= 0 && num(ti, 7, p) <= 255) g.sats = static_cast<std::int64_t>(num(ti, 7, p));
         if (ti.c[8] >= 0) {
             double h = num(ti, 8, p);
             if (std::isfinite(h) && h >= 0 && h < 99.99) g.hdop = h;  // 99.99 is "unknown" in AP_GPS

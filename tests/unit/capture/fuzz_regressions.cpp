@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "ohby/capture/bytes.hpp"
+#include "ohby/capture/dataflash.hpp"
 #include "ohby/capture/ulog.hpp"
 #include "ohby/core/error.hpp"
 
@@ -76,4 +77,28 @@ TEST_CASE("fuzz: a ULog timestamp_sample of 2^64 - 1 us is read exactly, not thr
     o.nav_topics = {"vehicle_attitude", "vehicle_global_position", "vehicle_attitude_groundtruth",
                     "vehicle_global_position_groundtruth"};
     CHECK(decode_ulog(in2, sink, o).imu == 1);
+}
+
+TEST_CASE("fuzz: a DataFlash IMU whose instance column is a NaN float belongs to no instance") {
+    // fuzz_dataflash (input made by hand from reading the decoder, then confirmed by the target
+    // under UBSan: "nan is outside the range of representable values of type 'int'"): an FMT that
+    // types the IMU's "I" column as float. The cast is only visible to the sanitizer (x86-64 gives
+    // INT_MIN); this pins the behaviour: NaN matches no instance, 1.0 is instance 1.
+    std::string log = regression("dataflash", "nan-instance");
+    MemorySource src(log, "nan.bin");
+    ByteReader in(src);
+    Keep sink;
+    DataflashStats st = decode_dataflash(in, sink);
+    CHECK(st.messages == 4);
+    CHECK(st.imu == 0);
+    CHECK(st.imu_first == 0);
+    const std::string nan_le("\x00\x00\xc0\x7f", 4), one_le("\x00\x00\x80\x3f", 4);
+    for (std::size_t at = log.find(nan_le); at != std::string::npos; at = log.find(nan_le, at)) log.replace(at, 4, one_le);
+    MemorySource src1(log, "one.bin");
+    ByteReader in1(src1);
+    DataflashOptions o;
+    o.imu_instance = 1;
+    st = decode_dataflash(in1, sink, o);
+    CHECK(st.imu_first == 1);
+    CHECK(st.imu == 1);
 }
