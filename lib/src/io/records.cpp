@@ -703,7 +703,12 @@ struct RecordReader::Impl {
             throw DataError(where(), "no record type: the csv has no \"type\" column and no header naming its schema");
         }
         std::optional<std::size_t> idx = index_of_type(type);
-        if (!idx || *idx == 0) {
+        if (idx && *idx == 0) {
+            // Passed through as an unknown record it would be written to JSONL as a header line
+            // without a schema, which no reader accepts.
+            throw DataError(where(), "field \"type\": a csv row cannot be a header record (a csv header is a \"# {...}\" comment line)");
+        }
+        if (!idx) {
             auto& o = reuse<rec::Other>(r);
             o.type = std::string(type);
             o.fields.clear();

@@ -79,3 +79,21 @@ TEST_CASE("fuzz: a JSON record with two \"type\" members is refused", "[records]
     REQUIRE(recs.size() == 1);
     CHECK(std::get<rec::Other>(recs[0]).type == "note");
 }
+
+TEST_CASE("fuzz: a CSV row of type header is refused", "[records][csv]") {
+    // fuzz_csv: the row was passed through as an unknown record named "header", which the JSONL
+    // writer then wrote as a header line without a schema, unreadable by the next stage.
+    io::ReaderOptions strict;
+    strict.format = io::Format::csv;
+    const std::string text = "type,t_s,lat_deg\nheader,1,2\nnote,3,4\n";
+    CHECK_THROWS_AS(read_text(text, strict), core::DataError);
+    CHECK_THROWS_WITH(read_text(text, strict), Catch::Contains(":2: field \"type\": a csv row cannot be a header record"));
+    io::ReaderOptions keep = strict;
+    keep.keep_going = true;
+    std::size_t skipped = 0;
+    const auto recs = read_text(text, keep, &skipped);
+    CHECK(skipped == 1);
+    REQUIRE(recs.size() == 1);
+    CHECK(std::get<rec::Other>(recs[0]).type == "note");
+    CHECK(io::from_json(io::to_json(recs[0])).index() == recs[0].index());
+}
