@@ -111,9 +111,17 @@ faults_table() {
   echo
 }
 
+header() {
+  echo "# Reliability results (issue 10)"
+  echo
+  echo "Produced by \`examples/reliability.sh\` (\`make -f Makefile.examples reliability\`) on $(date -u +%Y-%m-%d),"
+  echo "$(nproc) cores, $(basename "$build") build, user $(id -un). A FAIL row is a bug found and not fixed."
+  echo
+}
+
 case $what in
   faults) faults_table ;;
   load) load ;;
-  all) faults_table; load ;;
+  all) header; faults_table; load ;;
   *) echo "usage: reliability.sh [BUILD] [faults|load|all]" >&2; exit 64 ;;
 esac
