@@ -90,6 +90,15 @@ add_seed() {
         { printf "\\$c"; head -c 65536 "$f"; } >"$dir/$c-$base"
     done
 }
+# add_log TARGET FILE: a ULog or DataFlash log compacted to its definitions and a few samples per
+# topic (a few KiB, so executions stay fast), strict and keep-going (control bytes \000, \040).
+add_log() {
+    command -v python3 >/dev/null || return 0
+    local tmp=$seeds_dir/tmp-$(basename "$2")
+    mkdir -p "$seeds_dir"
+    python3 "$here/compact_log.py" "$2" "$tmp" && [ -s "$tmp" ] && add_seed "$1" "$tmp" 000 040
+    rm -f "$tmp"
+}
 # Plain copy (targets without a control byte).
 add_raw() {
     [ -f "$2" ] || return 0
@@ -125,8 +134,8 @@ make_seeds() {
                 *.bin) add_seed nmea "$f" ;;
                 *.pos) add_seed rtklib "$f" 000 027 ;;
                 *imu*.csv) add_seed csv_imu "$f" 000 040 ;;
-                *.ulg) add_seed ulog "$f" 000 040 ;;
-                *.BIN) add_seed dataflash "$f" 000 040 ;;
+                *.ulg) add_log ulog "$f" ;;
+                *.BIN) add_log dataflash "$f" ;;
                 *.plan) add_seed mission_plan "$f" 000 001 ;;
                 *.waypoints) add_seed mission_wpl "$f" 000 001 ;;
                 *.geojson) add_raw geojson "$f"; add_seed mission_geojson "$f" ;;
@@ -182,7 +191,7 @@ EOF
 # ---- fuzz ------------------------------------------------------------------------------------
 max_len_of() {
     case "$1" in
-        ulog|dataflash) echo 65536 ;;
+        ulog|dataflash) echo 32768 ;;
         *) echo 16384 ;;
     esac
 }
