@@ -19,6 +19,7 @@ FAILED=0
 result() {
   local case=$1 cmd=$2 want=$3 got=$4 ok=$5
   [ "$ok" = 0 ] || FAILED=$((FAILED + 1))
+  cmd=${cmd//$SRC\//}  # paths relative to the source tree
   if [ $TABLE = 1 ]; then
     local mark=ok
     [ "$ok" = 0 ] || mark=FAIL

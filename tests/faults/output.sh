@@ -36,7 +36,9 @@ check_status() {
     else [ "$(wc -l <err)" = 1 ] && grep -qF -- "$name" err && ok=0
     fi
   fi
-  result "$case" "$cmd" "$want${name:+, one line naming $name}${name:-, stderr empty}" "status $st${msg:+, \"$msg\"}" $ok
+  local expect="$want, stderr empty"
+  [ -n "$name" ] && expect="$want, one line naming $name"
+  result "$case" "$cmd" "$expect" "status $st${msg:+, \"$msg\"}" $ok
 }
 
 run_cases() {
