@@ -6,7 +6,7 @@
 #   tests/fuzz/run.sh --replay BUILD_DIR [TARGET...]     run tests/fuzz/regressions/<target>/* once each
 #
 # TARGET is a name without "fuzz_" (ulog, mavlink, ...); default every fuzz_* executable built.
-# Seeds come from tests/data, examples/data and, when present, ../shared/data; they are copied
+# Seeds come from tests/data, examples/ and, when present, ../shared/data, plus tests/fuzz/seeds/; they are copied
 # (prefixed with the targets' control byte) into BUILD_DIR/fuzz/seeds.<pid>/<target> (removed at the
 # end, so runs may go in parallel on different targets); the corpus that
 # grows is BUILD_DIR/fuzz/corpus/<target> (kept between runs) and crash inputs go to
