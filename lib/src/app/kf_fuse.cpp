@@ -36,7 +36,10 @@ void apply_config(const std::string& path, kf::Noise& n, KfFuseOptions& o) {
         throw core::ConfigError(path, fmt::format("not valid JSON: {}", e.what()));
     }
     if (!j.is_object()) throw core::ConfigError(path, "expected a JSON object");
-    for (const auto& [k, v] : j.items()) {
+    for (const auto& item : j.items()) {
+        // (not a structured binding: capturing one in a lambda is C++20, and clang refuses it)
+        const std::string& k = item.key();
+        const nlohmann::json& v = item.value();
         auto num = [&]() {
             if (!v.is_number()) throw core::ConfigError(path, fmt::format("key \"{}\": expected a number", k));
             const double x = v.get<double>();
