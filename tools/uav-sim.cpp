@@ -44,6 +44,16 @@ int main(int argc, char** argv) {
     w->add_option("--cell-m", opt.cell_m, "Replanning grid cell [m]")->capture_default_str()->check(CLI::Range(0.1, 100.0));
     w->add_option("--clearance-m", opt.clearance_m, "Inflation of mapped obstacles [m]")->capture_default_str()
         ->check(CLI::Range(0.0, 100.0));
+    auto* fl = cmd.add_option_group("The flown trajectory (written when the vehicle exits)");
+    fl->add_option("--flown", opt.flown_path, "Write the path flown as a mission stream (way-points where it "
+                                              "stopped or turned, hold_s the time it stayed)");
+    fl->add_option("--truth", opt.truth_path, "Write truth nav records of the flown path (nav-sim's motion model)");
+    fl->add_option("--sensors", opt.sensors_path, "Write imu and gps records of the flown path (nav-sim's sensor models)");
+    fl->add_option("--imu-grade", opt.imu_grade, "IMU grade of --sensors (as nav-sim: perfect, consumer, "
+                                                 "industrial, tactical, navigation)")->capture_default_str();
+    fl->add_option("--sim-seed", opt.sim_seed, "Seed of --sensors' random errors")->capture_default_str();
+    fl->add_option("--truth-rate-hz", opt.truth_rate_hz, "Rate of --truth's nav records [Hz]")->capture_default_str()
+        ->check(CLI::Range(0.1, 1000.0));
     cmd.add_option("--signing-key", opt.signing_key, "Signing key file (64 hex digits or 32 bytes); never printed");
     cmd.add_flag("--require-signing", opt.require_signing, "Reject unsigned or badly signed frames");
     return ohby::cli::run(cmd, argc, argv, [&] {

@@ -13,7 +13,9 @@
 
 #include <fmt/format.h>
 
+#include "ohby/app/nav_sim.hpp"
 #include "ohby/app/streams.hpp"
+#include "ohby/io/records.hpp"
 #include "ohby/core/error.hpp"
 #include "ohby/core/units.hpp"
 #include "ohby/geo/wgs84.hpp"
@@ -95,6 +97,7 @@ public:
         lat_ = home_lat_ = deg2rad(o.home_lat_deg);
         lon_ = home_lon_ = deg2rad(o.home_lon_deg);
         alt_ = 0.0;
+        flown_.push_back({0.0, lat_, lon_, alt_});
         if (!o.world.empty()) {
             world_ = plan::load_geojson(o.world);
             seen_.assign(world_.size(), false);
@@ -134,6 +137,7 @@ public:
         }
         event("exit");
         out_.writer->finish();
+        write_flown();
         return 0;
     }
 
@@ -283,6 +287,70 @@ private:
     void set_mode(Mode m) {
         if (m != mode_) current_dirty_ = true;
         mode_ = m;
+        if (moving_ && m != Mode::active && m != Mode::rtl) stop_at(sim_t_);  // paused mid-leg
+    }
+
+    /// The flown path: the positions where the vehicle stopped or turned, with the time it
+    /// arrived and the time it left (relative altitude above home).
+    struct FlownPoint {
+        double t_s = 0.0, lat_rad = 0.0, lon_rad = 0.0, alt_m = 0.0;
+        double depart_s = std::numeric_limits<double>::quiet_NaN();
+    };
+
+    void stop_at(double t_s) {
+        flown_.push_back({t_s, lat_, lon_, alt_});
+        moving_ = false;
+    }
+
+    /// --flown, --truth, --sensors: the flown path as a mission stream (way-points where it
+    /// stopped or turned, with the time it stayed as hold_s), and nav-sim's truth and sensors of
+    /// that mission (sim::mission_motion: the rotary-wing motion model of nav-sim, with smooth
+    /// accelerations and turns, so its timing differs from this kinematic model's by the
+    /// transitions).
+    void write_flown() {
+        if (opt_.flown_path.empty() && opt_.truth_path.empty() && opt_.sensors_path.empty()) return;
+        std::string text = io::to_json(rec::Header{"ohby/mission/1", "uav-sim " OHBY_VERSION, "sim", {}}) + "\n";
+        rec::Mission m;
+        m.name = "flown";
+        text += io::to_json(m) + "\n";
+        std::int64_t seq = 0;
+        for (std::size_t i = 0; i < flown_.size(); ++i) {
+            const FlownPoint& p = flown_[i];
+            const double left = std::isnan(p.depart_s) ? (i + 1 == flown_.size() ? sim_t_ : p.t_s) : p.depart_s;
+            rec::Waypoint w;
+            w.seq = seq++;
+            w.lat_rad = p.lat_rad;
+            w.lon_rad = p.lon_rad;
+            w.alt_m = p.alt_m;
+            if (left - p.t_s > 1e-3) w.hold_s = left - p.t_s;
+            text += io::to_json(w) + "\n";
+        }
+        const std::string path = !opt_.flown_path.empty() ? opt_.flown_path : opt_.sensors_path + ".flown.jsonl";
+        {
+            std::ofstream f(path);
+            if (!f) throw core::CantCreateError(path, "cannot create");
+            f << text;
+            if (!f.flush()) throw core::IoError(path, "write error");
+        }
+        if (opt_.truth_path.empty() && opt_.sensors_path.empty()) return;
+        if (flown_.size() < 2) {
+            report_.warn("the vehicle did not move: no truth or sensor records written");
+            return;
+        }
+        NavSimOptions so;
+        so.imu_grade = opt_.imu_grade;
+        so.seed = opt_.sim_seed;
+        so.truth_rate_hz = opt_.truth_path.empty() ? 0.0 : opt_.truth_rate_hz;
+        so.truth_path = opt_.truth_path;
+        so.mission.speed_mps = opt_.speed_mps;
+        so.home_h_m = opt_.home_alt_m;
+        cli::Common c;
+        c.input = path;
+        c.output = opt_.sensors_path.empty() ? "/dev/null" : opt_.sensors_path;
+        c.quiet = true;
+        const int status = nav_sim(so, c, report_);
+        if (opt_.flown_path.empty()) std::remove(path.c_str());
+        if (status != 0) throw core::InternalError(fmt::format("nav-sim of the flown path ended with status {}", status));
     }
 
     // Flat-earth offsets from the current position to a target: valid for legs of a few km
@@ -299,13 +367,20 @@ private:
         const Eigen::Vector3d d = offset_to(lat, lon, alt);
         const double dist = d.norm();
         const double step = opt_.speed_mps * dt;
+        const double now_s = sim_t_ - dt;  // the instant within this step that dt is left of
         if (dist <= std::max(step, accept_m)) {  // there, or within the acceptance radius
             dt = dist <= step ? dt - dist / opt_.speed_mps : dt;
+            if (dist > 0 && !moving_) flown_.back().depart_s = now_s;
             lat_ = lat;
             lon_ = lon;
             alt_ = alt;
             v_n_.setZero();
+            if (dist > 0) stop_at(sim_t_ - dt);
             return true;
+        }
+        if (!moving_) {
+            flown_.back().depart_s = now_s;
+            moving_ = true;
         }
         const Eigen::Vector3d u = d / dist;
         const double h = opt_.home_alt_m + alt_;
@@ -614,6 +689,8 @@ private:
     double home_lat_ = 0, home_lon_ = 0;       ///< [rad]
     Eigen::Vector3d v_n_ = Eigen::Vector3d::Zero();  ///< v_eb_n [m/s]
     double sim_t_ = 0;                          ///< simulated time since boot [s]
+    std::vector<FlownPoint> flown_;             ///< where the vehicle stopped or turned
+    bool moving_ = false;                       ///< on a leg (flown_.back() left)
     Mode mode_ = Mode::idle;
     Mode resume_mode_ = Mode::active;
     std::uint16_t current_ = 0;

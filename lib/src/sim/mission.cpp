@@ -73,6 +73,7 @@ Motion mission_motion(const std::vector<MissionPoint>& pts, const MissionOptions
         advance(s);
     };
 
+    m.hold(pts[0].hold_s);  // at rest on the first way-point for its hold time, then away
     for (std::size_t k = 1; k < n; ++k) {
         const MissionPoint& w = pts[k];
         const double speed = w.speed_mps > 0.0 ? w.speed_mps : o.speed_mps;

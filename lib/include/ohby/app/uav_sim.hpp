@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 
 #include "ohby/cli/common.hpp"
@@ -30,6 +31,13 @@ struct UavSimOptions {
     double clearance_m = 3.0;            ///< replanning inflation of mapped obstacles [m]
     std::string signing_key;             ///< key file: sign outgoing frames, check signed ones
     bool require_signing = false;        ///< reject unsigned frames
+    // The flown trajectory (written when the vehicle exits).
+    std::string flown_path;              ///< the path flown as a mission stream (way-points, holds)
+    std::string truth_path;              ///< truth nav records of the flown path (nav-sim's library)
+    std::string sensors_path;            ///< imu and gps records of the flown path (nav-sim's library)
+    std::string imu_grade = "perfect";   ///< nav-sim IMU grade for sensors_path
+    std::uint64_t sim_seed = 1;          ///< nav-sim seed for sensors_path
+    double truth_rate_hz = 10.0;         ///< truth nav rate [Hz]
 };
 
 /// Runs the vehicle until max_run_s (or landed, with exit_on_landed); writes vehicle_event

@@ -24,7 +24,7 @@ namespace ohby::sim {
 /// A way-point for the simulator (SI, ellipsoidal height).
 struct MissionPoint {
     geo::Llh llh;                 ///< position [rad, rad, m]
-    double hold_s = 0.0;          ///< hover time at the way-point [s] (> 0: stop there)
+    double hold_s = 0.0;          ///< hover time at the way-point [s] (> 0: stop there; the first: before leaving)
     double speed_mps = 0.0;       ///< speed on the leg to here, 0 = the mission speed [m/s]
     std::string where;            ///< "file:line" for messages
 };
