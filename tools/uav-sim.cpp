@@ -44,6 +44,12 @@ int main(int argc, char** argv) {
     w->add_option("--cell-m", opt.cell_m, "Replanning grid cell [m]")->capture_default_str()->check(CLI::Range(0.1, 100.0));
     w->add_option("--clearance-m", opt.clearance_m, "Inflation of mapped obstacles [m]")->capture_default_str()
         ->check(CLI::Range(0.0, 100.0));
+    w->add_flag("--replan-3d", opt.replan_3d, "Replan in 3D (26 neighbours, layers from the ground to --max-alt-m): "
+                                               "over or around");
+    w->add_option("--layer-m", opt.layer_m, "3D replanning: layer height [m]")->capture_default_str()
+        ->check(CLI::Range(0.5, 100.0));
+    w->add_option("--max-alt-m", opt.max_alt_m, "3D replanning: highest altitude above home [m]")->capture_default_str()
+        ->check(CLI::Range(1.0, 10000.0));
     auto* fl = cmd.add_option_group("The flown trajectory (written when the vehicle exits)");
     fl->add_option("--flown", opt.flown_path, "Write the path flown as a mission stream (way-points where it "
                                               "stopped or turned, hold_s the time it stayed)");

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <limits>
 #include <optional>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -446,8 +447,8 @@ private:
                 if ((fresh || !leg_checked_) && !known_.empty()) replan(lat, lon, alt);
                 leg_checked_ = true;
                 if (!detour_.empty()) {  // around a mapped obstacle first (thesis 5.1)
-                    const auto [dlat, dlon] = detour_.front();
-                    if (!fly_to(dlat, dlon, alt, dt, 0.0)) return;
+                    const auto [dlat, dlon, dalt] = detour_.front();
+                    if (!fly_to(dlat, dlon, opt_.replan_3d ? dalt : alt, dt, 0.0)) return;
                     detour_.pop_front();
                     event("detour", EventInfo{static_cast<std::int64_t>(current_), {}, {}, {}, {}});
                     continue;
@@ -548,10 +549,17 @@ private:
         spec.lat_max_rad = std::max(lat_, lat) + dlat;
         spec.lon_min_rad = std::min(lon_, lon) - dlon;
         spec.lon_max_rad = std::max(lon_, lon) + dlon;
-        spec.dims = 2;
         spec.cell_m = opt_.cell_m;
-        spec.floor_m = std::min(alt_, alt) - 0.5;
-        spec.ceiling_m = std::max(alt_, alt) + 0.5;
+        if (opt_.replan_3d) {  // over or around: layers from the ground to --max-alt-m
+            spec.dims = 3;
+            spec.layer_m = opt_.layer_m;
+            spec.floor_m = 0.0;
+            spec.ceiling_m = std::max({opt_.max_alt_m, alt_ + opt_.layer_m, alt + opt_.layer_m});
+        } else {  // around, in the band of the leg's altitudes
+            spec.dims = 2;
+            spec.floor_m = std::min(alt_, alt) - 0.5;
+            spec.ceiling_m = std::max(alt_, alt) + 0.5;
+        }
         spec.clearance_m = opt_.clearance_m;
         const auto env = plan::build_environment(spec, known_);
         const auto a = env.geo.cell_of({lat_, lon_}, alt_);
@@ -580,7 +588,7 @@ private:
         }
         for (std::size_t i = 1; i + 1 < r.turns.size(); ++i) {
             const auto c = env.geo.centre_of(r.turns[i]);
-            detour_.emplace_back(c.lat_rad, c.lon_rad);
+            detour_.emplace_back(c.lat_rad, c.lon_rad, env.geo.altitude_of(r.turns[i].z));
         }
         event("replanned", EventInfo{static_cast<std::int64_t>(current_), {}, static_cast<std::int64_t>(detour_.size()), {}, {}});
     }
@@ -703,7 +711,7 @@ private:
     std::vector<plan::Shape> world_;            ///< obstacles of --world (unknown to the mission)
     std::vector<bool> seen_;                    ///< world_[i] mapped by the camera
     std::vector<plan::Shape> known_;            ///< mapped obstacles
-    std::deque<std::pair<double, double>> detour_;  ///< turn points around them [rad]
+    std::deque<std::tuple<double, double, double>> detour_;  ///< turn points around them [rad, rad, m]
     plan::Algorithm algorithm_ = plan::Algorithm::elos;
     bool leg_checked_ = false;                  ///< the current leg was checked against known_
 };

@@ -29,6 +29,9 @@ struct UavSimOptions {
     std::string planner = "elos-complete"; ///< replanning algorithm (plan::parse_algorithm)
     double cell_m = 2.0;                 ///< replanning grid cell [m]
     double clearance_m = 3.0;            ///< replanning inflation of mapped obstacles [m]
+    bool replan_3d = false;              ///< replan in 3D (over or around), 26-connected layers
+    double layer_m = 5.0;                ///< 3D replanning: layer height [m]
+    double max_alt_m = 120.0;            ///< 3D replanning: highest altitude above home [m]
     std::string signing_key;             ///< key file: sign outgoing frames, check signed ones
     bool require_signing = false;        ///< reject unsigned frames
     // The flown trajectory (written when the vehicle exits).
