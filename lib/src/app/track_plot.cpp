@@ -8,9 +8,10 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
-#include <regex>
 #include <thread>
 
 #include <fmt/format.h>
@@ -263,13 +264,16 @@ int track_plot(const TrackPlotOptions& opt, const cli::Common& common, core::Rep
     }
     if (!opt.png.empty()) {
         // The document's size, as written in its <svg> element.
-        std::smatch m;
-        static const std::regex size_re("width=\"([0-9.]+)\" height=\"([0-9.]+)\"");
         int w = opt.width_px, h = opt.height_px;
-        if (std::regex_search(svg, m, size_re)) {
-            w = static_cast<int>(std::lround(std::stod(m[1].str())));
-            h = static_cast<int>(std::lround(std::stod(m[2].str())));
-        }
+        const std::size_t root = svg.find("<svg");
+        auto attribute = [&](const char* name, int& value) {
+            const std::size_t end = svg.find('>', root);
+            const std::size_t at = svg.find(name, root);
+            if (root == std::string::npos || at == std::string::npos || at > end) return;
+            value = static_cast<int>(std::lround(std::strtod(svg.c_str() + at + std::strlen(name), nullptr)));
+        };
+        attribute(" width=\"", w);
+        attribute(" height=\"", h);
         std::string svg_path = opt.svg;
         std::string temp;
         if (opt.svg == "-") {
