@@ -127,7 +127,8 @@ std::vector<Shape> read_geojson(std::istream& in, const std::string& name) {
     json doc;
     try {
         doc = json::parse(in);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
+        // parse_error, or out_of_range for a number beyond double (found by fuzz_geojson: 4797.3e8201);
         // nlohmann's message: "[json.exception.parse_error.101] parse error at line 3, column 5: ..."
         std::string what = e.what();
         const auto p = what.find("] ");

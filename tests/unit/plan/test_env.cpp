@@ -298,6 +298,10 @@ TEST_CASE("geojson: errors name the file and the feature") {
     };
     CHECK_THAT(error_of("{\"type\":"), Catch::StartsWith("bad.geojson: invalid JSON: parse error at line 1"));
     CHECK(error_of("[1,2]") == "bad.geojson: not a GeoJSON object (no \"type\")");
+    // fuzz_geojson (tests/fuzz/regressions/geojson/number-overflow): a number beyond double was
+    // nlohmann's out_of_range, not a parse_error, and escaped as an untyped exception
+    CHECK_THAT(error_of(R"({"type":"Point","coordinates":[4797.3e8201,1]})"),
+               Catch::StartsWith("bad.geojson: invalid JSON: number overflow parsing '4797.3e8201'"));
     const std::string point = R"({"type":"FeatureCollection","features":[{"type":"Feature","id":"ok","properties":{"radius_m":1},
         "geometry":{"type":"Point","coordinates":[1,2]}},{"type":"Feature","id":"mast","properties":{},
         "geometry":{"type":"Point","coordinates":[1,2]}}]})";
