@@ -326,7 +326,9 @@ private:
             if (left - p.t_s > 1e-3) w.hold_s = left - p.t_s;
             text += io::to_json(w) + "\n";
         }
-        const std::string path = !opt_.flown_path.empty() ? opt_.flown_path : opt_.sensors_path + ".flown.jsonl";
+        // Without --flown, a temporary beside the first output asked for (removed below).
+        const std::string path = !opt_.flown_path.empty() ? opt_.flown_path
+                                 : (!opt_.sensors_path.empty() ? opt_.sensors_path : opt_.truth_path) + ".flown.jsonl";
         {
             std::ofstream f(path);
             if (!f) throw core::CantCreateError(path, "cannot create");
