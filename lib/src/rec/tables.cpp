@@ -394,6 +394,21 @@ const Table<VehicleEvent>& table<VehicleEvent>() {
     return t;
 }
 
+template <>
+const Table<Rally>& table<Rally>() {
+    static const Table<Rally> t = make<Rally>(
+        "rally", "a rally point: where the vehicle may return to instead of home",
+        {
+            fld("seq", &Rally::seq, "", one, "order among the rally points, from 0", {}, non_negative),
+            fld("lat_deg", &Rally::lat_rad, "deg", deg, "geodetic latitude (WGS-84)", {}, lat_range),
+            fld("lon_deg", &Rally::lon_rad, "deg", deg, "longitude (WGS-84)"),
+            fld("alt_m", &Rally::alt_m, "m", one, "altitude relative to alt_ref"),
+            fld("alt_ref", &Rally::alt_ref, "", one, "altitude reference (default home)", alt_refs),
+            fld("name", &Rally::name, "", one, "label of the rally point"),
+        });
+    return t;
+}
+
 namespace {
 template <class T>
 TableInfo info_of() {
@@ -409,7 +424,7 @@ const std::vector<TableInfo>& all_tables() {
                                             info_of<Nav>(),      info_of<Mission>(),  info_of<Waypoint>(),
                                             info_of<Obstacle>(), info_of<Nofly>(),    info_of<Plan>(),
                                             info_of<Segment>(),  info_of<NavError>(), info_of<Eval>(),
-                                            info_of<Outage>(),   info_of<VehicleEvent>()};
+                                            info_of<Outage>(),   info_of<VehicleEvent>(), info_of<Rally>()};
     return all;
 }
 

@@ -181,6 +181,7 @@ TEST_CASE("every record type round-trips JSONL -> CSV -> JSONL bit-exact", "[rec
     round_trip_type<rec::Eval>();
     round_trip_type<rec::Outage>();
     round_trip_type<rec::VehicleEvent>();
+    round_trip_type<rec::Rally>();
 }
 
 TEST_CASE("headers keep their metadata and repeated headers are accepted", "[records]") {

@@ -108,6 +108,8 @@ template <>
 const Table<Outage>& table<Outage>();
 template <>
 const Table<VehicleEvent>& table<VehicleEvent>();
+template <>
+const Table<Rally>& table<Rally>();
 
 /// Type-erased view of one table, for schemas, CSV column lists and documentation.
 struct TableInfo {

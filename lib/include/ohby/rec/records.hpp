@@ -121,6 +121,17 @@ struct Nofly {
     std::optional<bool> strict;             ///< blocked outright (default true)
 };
 
+/// A rally point (MAVLink MAV_CMD_NAV_RALLY_POINT): a place the vehicle may go to instead of home
+/// when it returns, ordered by seq (0, 1, 2, ...).
+struct Rally {
+    std::int64_t seq = 0;                   ///< 0-based order among the rally points
+    double lat_rad = 0.0;                   ///< [rad]
+    double lon_rad = 0.0;                   ///< [rad]
+    double alt_m = 0.0;                     ///< altitude relative to alt_ref [m]
+    std::optional<std::string> alt_ref;     ///< home (default), amsl, ellipsoid
+    std::optional<std::string> name;        ///< label of the rally point
+};
+
 /// A planner's summary of one leg.
 struct Plan {
     std::optional<std::int64_t> from_seq, to_seq;  ///< way-points the leg joins
@@ -203,7 +214,7 @@ struct Other {
 
 using Record =
     std::variant<Header, Imu, Gps, Nav, Mission, Waypoint, Obstacle, Nofly, Plan, Segment, NavError,
-                 Eval, Outage, VehicleEvent, Other>;
+                 Eval, Outage, VehicleEvent, Rally, Other>;
 
 /// The wire type name of a record ("imu", "gps", ...).
 std::string_view type_name(const Record& r);
