@@ -14,28 +14,64 @@ namespace ohby::rec {
 namespace {
 inline bool digit(char c) { return c >= '0' && c <= '9'; }
 
-/// Correctly rounded long double of a JSON number already checked by is_json_number. With at
-/// most 19 significant digits and a decimal exponent within +-27, mantissa and power of ten are
-/// exact in long double and one multiplication or division rounds once, so the result equals
-/// strtold's; otherwise strtold (through from_chars) decides.
-bool parse_ld(std::string_view s, long double& out) noexcept {
-    static const long double pow10[28] = {
-        1e0L,  1e1L,  1e2L,  1e3L,  1e4L,  1e5L,  1e6L,  1e7L,  1e8L,  1e9L,
-        1e10L, 1e11L, 1e12L, 1e13L, 1e14L, 1e15L, 1e16L, 1e17L, 1e18L, 1e19L,
-        1e20L, 1e21L, 1e22L, 1e23L, 1e24L, 1e25L, 1e26L, 1e27L};
+const long double pow10_ld[28] = {1e0L,  1e1L,  1e2L,  1e3L,  1e4L,  1e5L,  1e6L,  1e7L,  1e8L,  1e9L,
+                                  1e10L, 1e11L, 1e12L, 1e13L, 1e14L, 1e15L, 1e16L, 1e17L, 1e18L, 1e19L,
+                                  1e20L, 1e21L, 1e22L, 1e23L, 1e24L, 1e25L, 1e26L, 1e27L};
+
+/// SI and wire doubles of the decimal (-1)^neg * m * 10^-shift, exactly as strtold's correctly
+/// rounded long double w of its text gives them: si = double(w * k), wire = double(w). Returns
+/// false when that cannot be decided cheaply; the caller then reads the text with strtold.
+///  - |shift| <= 27: m and 10^|shift| are exact in long double (64-bit mantissa, 5^27 < 2^63),
+///    so one division or multiplication rounds once and gives w itself.
+///  - 27 < |shift| <= 54: two such steps, a = RN(RN(m / 10^27) / 10^(shift-27)), are within 3
+///    ulps of w (each step adds at most half an ulp relative, plus w's own rounding). Rounding is
+///    monotonic, so when values 8 or more ulps either side of a give the same doubles, so does w.
+///    This avoids strtold for the tiny angles and rates of static IMU streams (1e-21 deg).
+bool decimal_si(std::uint64_t m, int shift, bool neg, long double k, double& si, double& wire) {
+    if (m == 0) {
+        si = neg ? -0.0 : 0.0;
+        wire = si;
+        return true;
+    }
+    const long double mm = static_cast<long double>(m);
+    long double a;
+    if (shift >= -27 && shift <= 27) {
+        a = shift >= 0 ? mm / pow10_ld[shift] : mm * pow10_ld[-shift];
+        if (neg) a = -a;
+        si = static_cast<double>(a * k);
+        wire = static_cast<double>(a);
+        return true;
+    }
+    if (shift > 54 || shift < -54) return false;
+    a = shift > 0 ? (mm / pow10_ld[27]) / pow10_ld[shift - 27]
+                  : (mm * pow10_ld[27]) * pow10_ld[-shift - 27];
+    // 2^-60 relative is at least 8 ulps (an ulp is 2^-64 to 2^-63 of the value); the products
+    // round by half an ulp, so [lo, hi] holds w with room to spare. (1 -+ 2^-60 are exact.)
+    const long double lo = a * (1.0L - 0x1p-60L), hi = a * (1.0L + 0x1p-60L);
+    if (static_cast<double>(lo * k) != static_cast<double>(hi * k)) return false;
+    if (static_cast<double>(lo) != static_cast<double>(hi)) return false;
+    si = static_cast<double>(neg ? -(a * k) : a * k);
+    wire = static_cast<double>(neg ? -a : a);
+    return std::isfinite(si) && std::isfinite(wire);
+}
+
+/// The decimal digits of a JSON number already checked by is_json_number, as
+/// (-1)^neg * m * 10^-shift; false when it has more than 19 significant digits or an absurd
+/// exponent (then strtold decides).
+bool scan_decimal(std::string_view s, std::uint64_t& m, int& shift, bool& neg) noexcept {
     std::size_t i = 0, n = s.size();
-    bool neg = false;
+    neg = false;
     if (i < n && s[i] == '-') {
         neg = true;
         ++i;
     }
-    std::uint64_t m = 0;
+    m = 0;
     int digits = 0, exp10 = 0;
     bool lead = true;
     for (; i < n && digit(s[i]); ++i) {
         if (lead && s[i] == '0') continue;
         lead = false;
-        if (++digits > 19) goto slow;
+        if (++digits > 19) return false;
         m = m * 10 + static_cast<std::uint64_t>(s[i] - '0');
     }
     if (i < n && s[i] == '.') {
@@ -45,7 +81,7 @@ bool parse_ld(std::string_view s, long double& out) noexcept {
                 continue;
             }
             lead = false;
-            if (++digits > 19) goto slow;
+            if (++digits > 19) return false;
             m = m * 10 + static_cast<std::uint64_t>(s[i] - '0');
             --exp10;
         }
@@ -56,29 +92,24 @@ bool parse_ld(std::string_view s, long double& out) noexcept {
         if (i < n && (s[i] == '+' || s[i] == '-')) eneg = s[i++] == '-';
         int e = 0;
         for (; i < n && digit(s[i]); ++i) {
-            if (e > 100000) goto slow;
+            if (e > 100000) return false;
             e = e * 10 + (s[i] - '0');
         }
         exp10 += eneg ? -e : e;
     }
-    {
-        long double v = static_cast<long double>(m);
-        if (m == 0) {
-            out = neg ? -0.0L : 0.0L;
-            return true;
-        }
-        if (exp10 < -27 || exp10 > 27) goto slow;
-        v = exp10 < 0 ? v / pow10[-exp10] : v * pow10[exp10];
-        out = neg ? -v : v;
-        return true;
-    }
-slow:
-    auto r = std::from_chars(s.data(), s.data() + s.size(), out);
-    return r.ec == std::errc{} && r.ptr == s.data() + s.size();
+    shift = -exp10;
+    return true;
 }
-const long double pow10_ld[28] = {1e0L,  1e1L,  1e2L,  1e3L,  1e4L,  1e5L,  1e6L,  1e7L,  1e8L,  1e9L,
-                                  1e10L, 1e11L, 1e12L, 1e13L, 1e14L, 1e15L, 1e16L, 1e17L, 1e18L, 1e19L,
-                                  1e20L, 1e21L, 1e22L, 1e23L, 1e24L, 1e25L, 1e26L, 1e27L};
+
+/// Reads the text with strtold (through from_chars): si = double(w * k), wire = double(w).
+bool slow_si(const char* text, std::size_t len, long double k, double& si, double& wire) {
+    long double w = 0;
+    auto r = std::from_chars(text, text + len, w);
+    if (r.ec != std::errc{} || r.ptr != text + len) return false;
+    si = static_cast<double>(w * k);
+    wire = static_cast<double>(w);
+    return true;
+}
 
 /// 10^e as long double: exact for 0..27, the correctly rounded 1/10^-e for -27..-1, powl beyond.
 /// Tabulated once for |e| <= 400 (every exponent a double divided by a wire scale needs, with
@@ -112,6 +143,18 @@ struct Decimal {
     bool neg = false;
 };
 
+/// llround of a non-negative long double below 2^64, by lrint in the default round-to-nearest
+/// mode (no change of the x87 control word, unlike a truncating cast) with ties moved away from
+/// zero; x - rint(x) is exact.
+inline std::uint64_t round_half_away(long double x) {
+    // From 2^63 on (19-digit mantissas from 9.22e18) a long double is an integer, and llround,
+    // which returns a signed value, would overflow.
+    if (x >= 0x1p63L) return static_cast<std::uint64_t>(x);
+    long long r = std::llrint(x);
+    if (x - static_cast<long double>(r) == 0.5L) ++r;
+    return static_cast<std::uint64_t>(r);
+}
+
 /// Rounds w to `prec` (1..19) significant digits.
 Decimal nearest_decimal(long double w, int prec) {
     prec = std::clamp(prec, 1, 19);
@@ -125,12 +168,34 @@ Decimal nearest_decimal(long double w, int prec) {
     int e2 = 0;
     std::frexp(static_cast<double>(w), &e2);
     int e = static_cast<int>(std::floor((e2 - 1) * 0.30102999566398120));
-    const std::uint64_t lo = static_cast<std::uint64_t>(pow10_ld[prec - 1]);
-    const std::uint64_t hi = static_cast<std::uint64_t>(pow10_ld[prec]);
+    // Integer bounds, not casts of the long double table: each x87 truncation reloads the FPU
+    // control word, which cost a quarter of a nav record's encoding.
+    static constexpr std::uint64_t p10[20] = {1ULL,
+                                              10ULL,
+                                              100ULL,
+                                              1000ULL,
+                                              10000ULL,
+                                              100000ULL,
+                                              1000000ULL,
+                                              10000000ULL,
+                                              100000000ULL,
+                                              1000000000ULL,
+                                              10000000000ULL,
+                                              100000000000ULL,
+                                              1000000000000ULL,
+                                              10000000000000ULL,
+                                              100000000000000ULL,
+                                              1000000000000000ULL,
+                                              10000000000000000ULL,
+                                              100000000000000000ULL,
+                                              1000000000000000000ULL,
+                                              10000000000000000000ULL};
+    const std::uint64_t lo = p10[prec - 1];
+    const std::uint64_t hi = p10[prec];
     for (int pass = 0; pass < 4; ++pass) {
         d.shift = prec - 1 - e;
         const long double scaled = d.shift >= 0 ? w * pow10_of(d.shift) : w / pow10_of(-d.shift);
-        d.m = static_cast<std::uint64_t>(std::llround(scaled));
+        d.m = round_half_away(scaled);
         if (d.m >= hi) {
             ++e;
         } else if (d.m < lo) {
@@ -142,23 +207,13 @@ Decimal nearest_decimal(long double w, int prec) {
     return d;
 }
 
-/// The SI value a reader gets from the decimal's text: the same arithmetic as parse_ld's exact
-/// path (one correctly rounded division or multiplication of exact operands), which depends only
-/// on the rational value, so trailing zeros do not matter. Falls back to reading the text.
+/// The SI value a reader gets from the decimal's text (the same decimal_si, or strtold of the
+/// text when that cannot decide), so the writer checks exactly what the reader will compute.
 double decimal_to_si(const Decimal& d, long double si_per_wire, const char* text, std::size_t len) {
-    long double v;
-    if (d.m == 0) {
-        v = 0;
-    } else if (d.shift >= -27 && d.shift <= 27) {
-        const long double m = static_cast<long double>(d.m);
-        v = d.shift >= 0 ? m / pow10_ld[d.shift] : m * pow10_ld[-d.shift];
-    } else {
-        auto r = std::from_chars(text, text + len, v);
-        if (r.ec != std::errc{}) return NAN;
-        return static_cast<double>(v * si_per_wire);
-    }
-    if (d.neg) v = -v;
-    return static_cast<double>(v * si_per_wire);
+    double si = 0, wire = 0;
+    if (decimal_si(d.m, d.shift, d.neg, si_per_wire, si, wire)) return si;
+    if (len == 0 || !slow_si(text, len, si_per_wire, si, wire)) return NAN;
+    return si;
 }
 
 /// Writes a decimal as a JSON number into buf (>= 48 bytes), trailing zeros dropped; plain
@@ -263,10 +318,12 @@ NumberError parse_scaled(std::string_view s, long double si_per_wire, double& si
         return e;
     }
     if (!checked && !is_json_number(s)) return NumberError::syntax;
-    long double w = 0;
-    if (!parse_ld(s, w)) return NumberError::range;
-    si = static_cast<double>(w * si_per_wire);
-    wire = static_cast<double>(w);
+    std::uint64_t m = 0;
+    int shift = 0;
+    bool neg = false;
+    if (!scan_decimal(s, m, shift, neg) || !decimal_si(m, shift, neg, si_per_wire, si, wire)) {
+        if (!slow_si(s.data(), s.size(), si_per_wire, si, wire)) return NumberError::range;
+    }
     return std::isfinite(si) && std::isfinite(wire) ? NumberError::none : NumberError::range;
 }
 
@@ -296,9 +353,12 @@ void append_scaled(std::string& out, double si, long double si_per_wire) {
     Decimal d;
     for (int prec = 15; prec <= 19; ++prec) {
         d = nearest_decimal(w, prec);
-        const bool exact_path = d.m == 0 || (d.shift >= -27 && d.shift <= 27);
-        std::size_t len = exact_path ? 0 : write_decimal(d, buf);
-        if (decimal_to_si(d, si_per_wire, buf, len) == si) break;
+        double fast = 0, wire = 0;
+        if (decimal_si(d.m, d.shift, d.neg, si_per_wire, fast, wire)) {
+            if (fast == si) break;
+            continue;
+        }
+        if (decimal_to_si(d, si_per_wire, buf, write_decimal(d, buf)) == si) break;
     }
     // (19 digits always resolve si; were it not so, the nearest 19-digit value is written.)
     out.append(buf, write_decimal(d, buf));

@@ -139,7 +139,7 @@ TEST_CASE("decimals of up to 15 significant digits survive wire -> SI -> wire un
 TEST_CASE("the fast long double parse agrees with strtold", "[number]") {
     std::mt19937_64 rng(3);
     std::uniform_int_distribution<long long> mant(0, 999999999999999999LL);
-    std::uniform_int_distribution<int> e(-30, 30);
+    std::uniform_int_distribution<int> e(-60, 60);
     for (int n = 0; n < 100000; ++n) {
         std::string s = std::to_string(mant(rng)) + "e" + std::to_string(e(rng));
         if (n % 3 == 0) s = "-" + s;
@@ -147,5 +147,27 @@ TEST_CASE("the fast long double parse agrees with strtold", "[number]") {
         REQUIRE(parse_scaled(s, scale::deg, si, wire) == NumberError::none);
         long double ref = std::strtold(s.c_str(), nullptr);
         REQUIRE(si == static_cast<double>(ref * scale::deg));
+    }
+}
+
+TEST_CASE("random SI values of 40 decades read back exactly through every scale", "[number]") {
+    // Exercises both exact conversions (wire exponents within +-27) and the two-step one of
+    // decimal_si (28 to 54), whose ambiguous cases fall back to strtold. Measured on 3 M such
+    // values: 10 to 17 significant digits suffice, so the 18- and 19-digit tries never run.
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (long double k : {scale::deg, scale::dph, scale::ppm}) {
+        for (int n = 0; n < 300000; ++n) {
+            const double si = u(rng) * std::pow(10.0, static_cast<int>(rng() % 40) - 30);
+            std::string text;
+            append_scaled(text, si, k);
+            double back = 0, w = 0;
+            REQUIRE(parse_scaled(text, k, back, w) == NumberError::none);
+            INFO(text);
+            REQUIRE(back == si);
+            std::string again;  // canonical
+            append_scaled(again, back, k);
+            REQUIRE(again == text);
+        }
     }
 }
