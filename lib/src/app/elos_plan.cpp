@@ -514,7 +514,7 @@ int elos_bench(const ElosBenchOptions& opt, core::Reporter& report) {
         report.info(fmt::format("running {} on {}", plan::to_string(a), name));
         const plan::BenchResult b = plan::run_benchmark(grid, set.scenarios, a, popt);
         std::string label = plan::to_string(a);
-        if (a == plan::Algorithm::jps && grid.dims() == 3) label += " (runs astar)";
+        if (a == plan::Algorithm::jps && grid.dims() == 3 && !grid.isotropic()) label += " (runs astar)";
         print(fmt::format("| {} | {:.1f}% | {:.4f} | {:.4f} | {} | {:.4f} | {:.4f} |\n", label, 100.0 * b.share_solved,
                           b.mean_ratio, b.max_ratio, b.mismatches.size(), 1e3 * b.median_time_s, 1e3 * b.mean_time_s));
         if ((a == plan::Algorithm::astar || a == plan::Algorithm::jps) && (!b.mismatches.empty() || b.solved < b.scenarios)) {

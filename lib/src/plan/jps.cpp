@@ -9,10 +9,9 @@
 //   neighbours (every alternative through p's orthogonals is legal because the diagonal
 //   itself required them free). A diagonal jump stops at n when a straight jump from n along
 //   sx or sy finds a jump point.
-// JPS is optimal only on uniform-cost grids: with a threat layer it runs A*. In 3D it runs A*
-// as well: the 3D variants in the literature (e.g. Liu et al. 2017 JPS3D) allow corner
-// cutting, and a pruning rule set proven for the Moving AI bounding-box rule is not
-// implemented here. The fall-back is reported in PlanResult::algorithm.
+// JPS is optimal only on uniform-cost grids: with a threat layer it runs A*. On a 3D grid it runs
+// the 26-connected search of jps3d.cpp (isotropic cells; A* when the layer height differs from
+// the cell size). Fall-backs are reported in PlanResult::algorithm.
 #include <cstdlib>
 
 #include "search_space.hpp"
@@ -29,7 +28,7 @@ constexpr double kSqrt2 = 1.41421356237309504880;
 class JpsPlanner final : public Planner {
 public:
     PlanResult plan(const Grid& grid, Cell start, Cell goal, const PlanOptions& opt) override {
-        if (grid.dims() != 2 || grid.has_threat()) {
+        if (grid.has_threat() || (grid.dims() == 3 && !grid.isotropic())) {
             if (!fallback_) fallback_ = make_astar_planner();
             return fallback_->plan(grid, start, goal, opt);
         }
@@ -151,7 +150,8 @@ private:
         const Grid::Index s = grid.index(start), t = grid.index(goal);
         ss_.set(s, 0.0, s);
         ss_.push(grid.octile_m(start, goal), 0.0, s);
-        if (!search(grid, ss_, t, r.expanded)) {
+        const bool found = grid.dims() == 3 ? search3d_.search(grid, ss_, t, r.expanded) : search(grid, ss_, t, r.expanded);
+        if (!found) {
             r.status = PlanStatus::no_path;
             return;
         }
@@ -162,6 +162,7 @@ private:
     }
 
     detail::SearchSpace ss_;
+    detail::Jps3dSearch search3d_;
     detail::SearchSpace* ssp_ = nullptr;
     std::vector<Grid::Index> jumps_;
     std::unique_ptr<Planner> fallback_;

@@ -130,6 +130,20 @@ private:
     std::unique_ptr<Impl> impl_;
 };
 
+/// Jump point search on the 3D 26-connected grid without corner cutting (jps3d.cpp), uniform
+/// cost and isotropic cells. Seed `ss` like astar_search; roots are expanded in every direction.
+/// Keeps its forced-successor cache across queries and grids.
+class Jps3dSearch {
+public:
+    Jps3dSearch();
+    ~Jps3dSearch();
+    bool search(const Grid& grid, SearchSpace& ss, Grid::Index goal, std::size_t& expanded);
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
 /// Cells of a path given by points joined by straight or diagonal runs (JPS jump points).
 void expand_straight_runs(const Grid& grid, const std::vector<Grid::Index>& points, std::vector<Cell>& cells);
 

@@ -28,8 +28,8 @@ namespace ohby::plan {
 /// rest", so it is complete and keeps the greedy prefix where it worked.
 enum class Algorithm {
     astar,          ///< A*, 8/26-connected, octile heuristic, threat cost: optimal
-    jps,            ///< jump point search (2D, no corner cutting); uniform cost only: optimal
-    theta,          ///< Theta* any-angle (2D and 3D); uniform cost only
+    jps,            ///< jump point search (2D and 3D, no corner cutting); uniform cost only: optimal
+    theta,          ///< Lazy Theta* any-angle (2D and 3D); uniform cost only
     elos,           ///< the thesis's greedy ELOS, faithful and memoryless: may fail
     elos_complete,  ///< ELOS greedy steps with an A* repair when stuck: complete
 };
@@ -96,8 +96,8 @@ public:
 /// A new planner for `a`.
 ///
 /// Fall-backs (reported in PlanResult::algorithm): jps and theta need uniform cost and run A*
-/// on a grid with threat; jps on a 3D grid runs A* (see jps.cpp: no 3D JPS with the
-/// bounding-box rule is implemented).
+/// on a grid with threat; jps on a 3D grid whose layer height differs from its cell size runs A*
+/// (the 3D pruning rules of jps3d.cpp assume the move costs 1, sqrt 2, sqrt 3).
 std::unique_ptr<Planner> make_planner(Algorithm a);
 
 /// Plan every consecutive pair of way-points (thesis 6.2.1, test 1) with one reused planner:

@@ -1,0 +1,124 @@
+// 3D jump point search: the same optimal lengths as A* on cluttered random grids and Simple.3dmap.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+#include <string>
+
+#include "ohby/plan/bench.hpp"
+#include "ohby/plan/movingai.hpp"
+#include "ohby/plan/path.hpp"
+#include "ohby/plan/planner.hpp"
+
+using namespace ohby::plan;
+
+namespace {
+
+void check_same_as_astar(const Grid& g, const std::vector<Scenario>& sc, const std::string& name) {
+    auto astar = make_planner(Algorithm::astar);
+    auto jps = make_planner(Algorithm::jps);
+    std::size_t differ = 0, invalid = 0, solved = 0;
+    for (const Scenario& s : sc) {
+        const PlanResult a = astar->plan(g, s.start, s.goal);
+        const PlanResult j = jps->plan(g, s.start, s.goal);
+        REQUIRE(j.algorithm == Algorithm::jps);
+        if (a.status != j.status) {
+            ++differ;
+            continue;
+        }
+        if (!a.ok()) continue;
+        ++solved;
+        if (std::fabs(a.length_m - j.length_m) > 1e-6 * std::max(1.0, a.length_m)) ++differ;
+        if (!is_valid_grid_path(g, j.cells, s.start, s.goal)) ++invalid;
+    }
+    INFO(name << ": " << sc.size() << " queries, " << solved << " solved");
+    CHECK(differ == 0);
+    CHECK(invalid == 0);
+}
+
+}  // namespace
+
+TEST_CASE("3D JPS: same lengths as A* on random cluttered grids", "[plan][jps3d]") {
+    std::mt19937 rng(7);
+    for (double density : {0.05, 0.15, 0.3, 0.45}) {
+        for (int trial = 0; trial < 6; ++trial) {
+            const int w = 12 + trial, h = 10 + 2 * trial, d = 8 + trial;
+            Grid g = Grid::make_3d(w, h, d);
+            std::bernoulli_distribution block(density);
+            for (int z = 0; z < d; ++z)
+                for (int y = 0; y < h; ++y)
+                    for (int x = 0; x < w; ++x)
+                        if (block(rng)) g.set_blocked(Cell{x, y, z}, true);
+            std::vector<Scenario> sc;
+            std::uniform_int_distribution<int> ux(0, w - 1), uy(0, h - 1), uz(0, d - 1);
+            while (sc.size() < 60) {
+                Scenario s;
+                s.start = Cell{ux(rng), uy(rng), uz(rng)};
+                s.goal = Cell{ux(rng), uy(rng), uz(rng)};
+                if (!g.blocked(s.start) && !g.blocked(s.goal)) sc.push_back(s);
+            }
+            check_same_as_astar(g, sc, "density " + std::to_string(density) + " trial " + std::to_string(trial));
+        }
+    }
+}
+
+TEST_CASE("3D JPS: walls with holes, slabs and pillars", "[plan][jps3d]") {
+    // Structured obstacles (long walls and plates) make long jumps with forced successors at holes.
+    std::mt19937 rng(11);
+    for (int trial = 0; trial < 8; ++trial) {
+        const int n = 20;
+        Grid g = Grid::make_3d(n, n, n);
+        std::uniform_int_distribution<int> u(0, n - 1);
+        for (int k = 0; k < 4; ++k) {
+            const int axis = k % 3, at = u(rng);
+            for (int a = 0; a < n; ++a)
+                for (int b = 0; b < n; ++b) {
+                    Cell c = axis == 0 ? Cell{at, a, b} : axis == 1 ? Cell{a, at, b} : Cell{a, b, at};
+                    g.set_blocked(c, true);
+                }
+            for (int hole = 0; hole < 3; ++hole) {
+                const int a = u(rng), b = u(rng);
+                for (int da = 0; da < 2; ++da)
+                    for (int db = 0; db < 2; ++db) {
+                        const int aa = std::min(n - 1, a + da), bb = std::min(n - 1, b + db);
+                        Cell c = axis == 0 ? Cell{at, aa, bb} : axis == 1 ? Cell{aa, at, bb} : Cell{aa, bb, at};
+                        g.set_blocked(c, false);
+                    }
+            }
+        }
+        std::vector<Scenario> sc;
+        while (sc.size() < 80) {
+            Scenario s;
+            s.start = Cell{u(rng), u(rng), u(rng)};
+            s.goal = Cell{u(rng), u(rng), u(rng)};
+            if (!g.blocked(s.start) && !g.blocked(s.goal)) sc.push_back(s);
+        }
+        check_same_as_astar(g, sc, "walls trial " + std::to_string(trial));
+    }
+}
+
+TEST_CASE("3D JPS: committed Simple.3dmap subset reproduces every optimum", "[plan][jps3d][movingai]") {
+    const std::string dir = std::string(OHBY_TEST_DATA) + "/movingai/";
+    const Grid g = load_movingai_3dmap(dir + "Simple.3dmap");
+    const ScenarioSet set = load_movingai_3dscen(dir + "Simple-subset.3dscen");
+    REQUIRE(set.scenarios.size() == 500);
+    const BenchResult b = run_benchmark(g, set.scenarios, Algorithm::jps);
+    CHECK(b.solved == b.scenarios);
+    CHECK(b.mismatches.empty());
+    check_same_as_astar(g, set.scenarios, "Simple-subset");
+}
+
+TEST_CASE("3D JPS: every shared Simple.3dmap scenario", "[plan][jps3d][movingai][shared]") {
+    const std::string dir = std::string(OHBY_SHARED_DATA) + "/movingai/";
+    if (!std::filesystem::exists(dir + "Simple.3dmap.3dscen")) {
+        WARN("shared Moving AI data not found in " << dir << ": skipped");
+        return;
+    }
+    const Grid g = load_movingai_3dmap(dir + "Simple.3dmap");
+    const ScenarioSet set = load_movingai_3dscen(dir + "Simple.3dmap.3dscen");
+    const BenchResult b = run_benchmark(g, set.scenarios, Algorithm::jps);
+    INFO(b.mismatches.size() << " mismatches of " << b.scenarios);
+    CHECK(b.solved == b.scenarios);
+    CHECK(b.mismatches.empty());
+}
