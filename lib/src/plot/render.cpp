@@ -9,6 +9,7 @@
 #include "ohby/core/error.hpp"
 #include "ohby/core/units.hpp"
 #include "ohby/geo/wgs84.hpp"
+#include "ohby/math/rotation.hpp"
 #include "ohby/plot/svg.hpp"
 #include "scene_impl.hpp"
 
@@ -17,6 +18,7 @@ namespace ohby::plot {
 namespace {
 
 using XY = std::pair<double, double>;
+using math::wrap_pi;
 constexpr double inf = std::numeric_limits<double>::infinity();
 
 template <typename... T>
@@ -287,12 +289,19 @@ private:
 };
 
 void Renderer::fix_plane() {
-    double lat_lo = inf, lat_hi = -inf, lon_lo = inf, lon_hi = -inf;
+    // Longitudes are gathered twice: as given (-180..180) and shifted to 0..360. Data across the
+    // antimeridian spans less in the second, and its centre is taken from there; otherwise a
+    // track from 179.9 E to 179.9 W would be centred on Greenwich, on the far side of the Earth.
+    double lat_lo = inf, lat_hi = -inf, lon_lo = inf, lon_hi = -inf, lon2_lo = inf, lon2_hi = -inf;
     auto see = [&](double lat, double lon) {
+        lon = wrap_pi(lon);
+        const double lon2 = lon < 0 ? lon + 2 * geo_pi : lon;
         lat_lo = std::min(lat_lo, lat);
         lat_hi = std::max(lat_hi, lat);
         lon_lo = std::min(lon_lo, lon);
         lon_hi = std::max(lon_hi, lon);
+        lon2_lo = std::min(lon2_lo, lon2);
+        lon2_hi = std::max(lon2_hi, lon2);
     };
     auto see_track = [&](const Track& t) {
         const auto pts = t.pts.points();
@@ -316,10 +325,12 @@ void Renderer::fix_plane() {
         if (z.lat_min_rad && z.lon_min_rad) see(*z.lat_min_rad, *z.lon_min_rad);
         if (z.lat_max_rad && z.lon_max_rad) see(*z.lat_max_rad, *z.lon_max_rad);
     }
-    if (!(lat_hi >= lat_lo)) lat_lo = lat_hi = lon_lo = lon_hi = 0.0;
+    if (!(lat_hi >= lat_lo)) lat_lo = lat_hi = lon_lo = lon_hi = lon2_lo = lon2_hi = 0.0;
+    const double lon_c = lon2_hi - lon2_lo < lon_hi - lon_lo ? wrap_pi(0.5 * (lon2_lo + lon2_hi))
+                                                             : 0.5 * (lon_lo + lon_hi);
     // The local tangent plane at the centre of the data (geo::LocalNed; the same orthographic
     // projection as the planner's grid, docs/elos-plan.md).
-    plane_.emplace(geo::Llh{0.5 * (lat_lo + lat_hi), 0.5 * (lon_lo + lon_hi), 0.0});
+    plane_.emplace(geo::Llh{0.5 * (lat_lo + lat_hi), lon_c, 0.0});
 }
 
 void Renderer::shapes() {
@@ -431,14 +442,18 @@ void Renderer::top(const Box& b) {
     };
     // Lat/lon grid over the visible area, labelled in degrees.
     const double ew = b.w / 2 / scale, nh = b.h / 2 / scale;
+    // Longitudes continuous about the plane's centre (179.5 .. 180.5 across the antimeridian);
+    // their labels are wrapped back to -180..180.
+    const double lon_c = plane_->ref().lon_rad;
+    auto unwrap = [lon_c](double lon) { return lon_c + wrap_pi(lon - lon_c); };
     double lat_lo = inf, lat_hi = -inf, lon_lo = inf, lon_hi = -inf;
     for (double fe : {-1.0, 0.0, 1.0}) {
         for (double fn : {-1.0, 0.0, 1.0}) {
             const geo::Llh l = plane_->ned_to_llh({nc + fn * nh, ec + fe * ew, 0.0});
             lat_lo = std::min(lat_lo, l.lat_rad);
             lat_hi = std::max(lat_hi, l.lat_rad);
-            lon_lo = std::min(lon_lo, l.lon_rad);
-            lon_hi = std::max(lon_hi, l.lon_rad);
+            lon_lo = std::min(lon_lo, unwrap(l.lon_rad));
+            lon_hi = std::max(lon_hi, unwrap(l.lon_rad));
         }
     }
     using core::deg2rad;
@@ -473,7 +488,7 @@ void Renderer::top(const Box& b) {
         const double x = P(lat_bottom, deg2rad(lo)).first;
         if (x < b.x + 20 || x > b.x + b.w - 20 || x - last_x < 72) continue;
         put(o_, "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"11\">{}°</text>\n", px(x), px(b.y + b.h + 14),
-            tick_label(lo, lon_step));
+            tick_label(rad2deg(wrap_pi(deg2rad(lo))), lon_step));
         last_x = x;
     }
     put(o_, "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">longitude [deg]</text>\n", px(b.x + b.w / 2), px(b.y + b.h + 32));

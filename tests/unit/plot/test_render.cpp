@@ -233,3 +233,46 @@ TEST_CASE("side view: a drifting track is drawn at the truth's distance at its t
     CHECK(ins.back().first == Approx(truth.back().first).margin(0.1));
     CHECK(ins.back().second == Approx(truth.back().second).margin(0.1));  // same heights
 }
+
+namespace {
+
+/// The same 2 km track, eastwards through longitude `lon0_deg` (wrapped to -180..180).
+plot::Scene track_through(double lon0_deg) {
+    plot::Scene s(500);
+    s.begin_input("flight.jsonl");
+    for (int i = 0; i <= 100; ++i) {
+        rec::Nav n;
+        n.t_s = i;
+        n.lat_rad = deg2rad(-16.5 + 2e-5 * i);
+        double lon = lon0_deg - 0.01 + 2e-4 * i;
+        if (lon > 180) lon -= 360;
+        n.lon_rad = deg2rad(lon);
+        n.h_m = 100;
+        n.source = "truth";
+        s.add(rec::Record(n));
+    }
+    return s;
+}
+
+std::string layer(const std::string& svg, const std::string& id) {
+    const auto a = svg.find("id=\"" + id + "\"");
+    if (a == std::string::npos) return {};
+    return svg.substr(a, svg.find("</g>", a) - a);
+}
+
+}  // namespace
+
+TEST_CASE("a track across the antimeridian is drawn like the same track anywhere else", "[plot][render]") {
+    // Fiji: 179.99 E to 179.99 W. Centred on the mean of -180..180 longitudes, the plane would
+    // sit at Greenwich and the track would be drawn from the far side of the Earth.
+    const std::string across = track_through(180.0).render({});
+    const std::string away = track_through(178.0).render({});
+    const std::string a = layer(across, "layer-nav-truth"), b = layer(away, "layer-nav-truth");
+    REQUIRE_FALSE(a.empty());
+    CHECK(a == b);  // the projection turns with the longitude; the drawing does not change
+    CHECK(ids(across, "scale-bar").size() == 1);
+    // Grid labels (0.005° apart) wrap: 180 and -179.995 appear, no label beyond 180.
+    CHECK(across.find(">180.000°<") != std::string::npos);
+    CHECK(across.find(">-179.995°<") != std::string::npos);
+    CHECK_FALSE(std::regex_search(across, std::regex(">18[0-9]\\.[0-9]*[1-9][0-9]*°<")));
+}
