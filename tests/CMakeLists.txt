@@ -4,6 +4,11 @@ include(Catch)
 
 add_library(ohby_catch_main STATIC unit/catch_main.cpp)
 target_link_libraries(ohby_catch_main PUBLIC Catch2::Catch2 ohby_options)
+if(OHBY_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 with -fsanitize reports -Wmaybe-uninitialized inside libstdc++'s <regex>, which
+  # Catch2's main includes: false positives in a system header, not in our code.
+  target_compile_options(ohby_catch_main PRIVATE -Wno-maybe-uninitialized)
+endif()
 
 set(OHBY_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 get_filename_component(OHBY_SHARED_DATA ${PROJECT_SOURCE_DIR}/../shared/data ABSOLUTE)
