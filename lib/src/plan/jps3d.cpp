@@ -59,6 +59,8 @@ struct Jps3dSearch::Impl {
     std::array<int, 27> dir_of_cube{};             ///< direction number of a cube offset (-1 centre)
     std::array<std::uint32_t, 26> forced_free{};   ///< forced set with every cube cell free
 
+    int nm = 26;                                   ///< moves of the grid: 8 (2D) or 26 (3D)
+    std::uint32_t all_moves = kAll26;              ///< mask with every move legal
     std::unordered_map<std::uint32_t, std::uint32_t> forced_cache;  ///< key (d << 27) | occupancy
 
     Grid::Index goal = 0;
@@ -67,18 +69,22 @@ struct Jps3dSearch::Impl {
 
     void bind(const Grid& g) {
         const bool same = grid == &g && blk == g.blocked_data() && sx == g.stride(0) && sy == g.stride(1) &&
-                          sz == g.stride(2);
+                          sz == g.stride(2) && nm == g.move_count();
         grid = &g;
         if (same) return;
         blk = g.blocked_data();
         sx = g.stride(0);
         sy = g.stride(1);
         sz = g.stride(2);
-        for (int z = -1; z <= 1; ++z)
+        nm = g.move_count();
+        all_moves = (std::uint32_t(1) << nm) - 1;
+        cube_off.fill(0);
+        const int zr = g.dims() == 3 ? 1 : 0;  // a 2D grid uses the z = 0 square of the cube
+        for (int z = -zr; z <= zr; ++z)
             for (int y = -1; y <= 1; ++y)
                 for (int x = -1; x <= 1; ++x) cube_off[std::size_t(cube_id(x, y, z))] = x * sx + y * sy + z * sz;
         dir_of_cube.fill(-1);
-        for (int d = 0; d < 26; ++d) {
+        for (int d = 0; d < nm; ++d) {
             const Move& mv = g.move(d);
             ddx[std::size_t(d)] = mv.dx;
             ddy[std::size_t(d)] = mv.dy;
@@ -88,10 +94,10 @@ struct Jps3dSearch::Impl {
             cost[std::size_t(d)] = mv.cost;
             dir_of_cube[std::size_t(cube_id(mv.dx, mv.dy, mv.dz))] = d;
         }
-        for (int d = 0; d < 26; ++d) {
+        for (int d = 0; d < nm; ++d) {
             natural[std::size_t(d)] = 0;
             nsub[std::size_t(d)] = 0;
-            for (int e = 0; e < 26; ++e) {
+            for (int e = 0; e < nm; ++e) {
                 const auto is_sub = [](int ec, int dc) { return ec == 0 || ec == dc; };
                 if (is_sub(ddx[std::size_t(e)], ddx[std::size_t(d)]) && is_sub(ddy[std::size_t(e)], ddy[std::size_t(d)]) &&
                     is_sub(ddz[std::size_t(e)], ddz[std::size_t(d)])) {
@@ -101,7 +107,7 @@ struct Jps3dSearch::Impl {
             }
         }
         forced_cache.clear();
-        for (int d = 0; d < 26; ++d) forced_free[std::size_t(d)] = compute_forced(d, 0);
+        for (int d = 0; d < nm; ++d) forced_free[std::size_t(d)] = compute_forced(d, 0);
     }
 
     // ---- forced successors from the local occupancy (see the file comment) ----
@@ -137,7 +143,7 @@ struct Jps3dSearch::Impl {
     void dfs(std::uint32_t occ, int x, int y, int z, double len, int* ord, int cnt, double max_len,
              std::array<Best, 27>& best, std::uint32_t visited) const {
         if (cnt == 3) return;
-        for (int e = 0; e < 26; ++e) {
+        for (int e = 0; e < nm; ++e) {
             const int nx = x + ddx[std::size_t(e)], ny = y + ddy[std::size_t(e)], nz = z + ddz[std::size_t(e)];
             if (nx < -1 || nx > 1 || ny < -1 || ny > 1 || nz < -1 || nz > 1) continue;
             const int id = cube_id(nx, ny, nz);
@@ -165,7 +171,7 @@ struct Jps3dSearch::Impl {
         dfs(occ, px, py, pz, 0.0, ord, 0, 2.0 * std::sqrt(3.0), best,
             std::uint32_t(1) << cube_id(px, py, pz));
         std::uint32_t forced = 0;
-        for (int e = 0; e < 26; ++e) {
+        for (int e = 0; e < nm; ++e) {
             if (natural[std::size_t(d)] >> e & 1u) continue;
             const int ex = ddx[std::size_t(e)], ey = ddy[std::size_t(e)], ez = ddz[std::size_t(e)];
             if ((occ >> cube_id(ex, ey, ez) & 1u) || !legal(occ, 0, 0, 0, ex, ey, ez)) continue;
@@ -188,9 +194,10 @@ struct Jps3dSearch::Impl {
     /// Forced successors of cell i reached by move d.
     std::uint32_t forced_at(Grid::Index i, int d) {
         const std::uint32_t mask = grid->moves_from(i);
-        if (mask == kAll26) return forced_free[std::size_t(d)];
+        if (mask == all_moves) return forced_free[std::size_t(d)];
         std::uint32_t occ = 0;
-        for (int c = 0; c < 27; ++c)
+        const int c0 = nm == 26 ? 0 : 9, c1 = nm == 26 ? 27 : 18;  // 2D: the z = 0 square only
+        for (int c = c0; c < c1; ++c)
             if (c != 13 && blk[std::ptrdiff_t(i) + cube_off[std::size_t(c)]]) occ |= std::uint32_t(1) << c;
         const std::uint32_t key = (std::uint32_t(d) << 27) | occ;
         const auto it = forced_cache.find(key);
@@ -261,6 +268,32 @@ struct Jps3dSearch::Impl {
         return false;
     }
 };
+
+struct JumpGenerator::Impl {
+    Jps3dSearch::Impl jps;
+};
+
+JumpGenerator::JumpGenerator() : impl_(std::make_unique<Impl>()) {}
+JumpGenerator::~JumpGenerator() = default;
+
+void JumpGenerator::bind(const Grid& grid, Grid::Index goal) {
+    impl_->jps.bind(grid);
+    impl_->jps.goal = goal;
+    impl_->jps.goal_cell = grid.cell(goal);
+}
+
+void JumpGenerator::successors(Grid::Index n, int dir, std::vector<JumpSuccessor>& out) {
+    Jps3dSearch::Impl& j = impl_->jps;
+    out.clear();
+    std::uint32_t succ = j.grid->moves_from(n);
+    if (dir >= 0) succ &= j.natural[std::size_t(dir)] | j.forced_at(n, dir);
+    while (succ) {
+        const int e = __builtin_ctz(succ);
+        succ &= succ - 1;
+        const Grid::Index m = j.jump(n, e);
+        if (m != kNone) out.push_back(JumpSuccessor{m, e});
+    }
+}
 
 Jps3dSearch::Jps3dSearch() : impl_(std::make_unique<Impl>()) {}
 Jps3dSearch::~Jps3dSearch() = default;

@@ -138,11 +138,38 @@ public:
     Jps3dSearch();
     ~Jps3dSearch();
     bool search(const Grid& grid, SearchSpace& ss, Grid::Index goal, std::size_t& expanded);
+    struct Impl;  ///< jps3d.cpp (shared with JumpGenerator)
+
+private:
+    std::unique_ptr<Impl> impl_;
+};
+
+/// A jump point and the unit direction of the jump that reached it.
+struct JumpSuccessor {
+    Grid::Index i;
+    int dir;  ///< Grid::move number
+};
+
+/// The successors of jump point search (jps3d.cpp rules, 2D and 3D; uniform cost, isotropic
+/// cells) for other searches: the any-angle planner expands jump points instead of cells.
+class JumpGenerator {
+public:
+    JumpGenerator();
+    ~JumpGenerator();
+    /// Use `grid` with `goal` (a jump stops there) until the next bind.
+    void bind(const Grid& grid, Grid::Index goal);
+    /// Jump points from n entered by move `dir` (-1 for a root: every direction).
+    void successors(Grid::Index n, int dir, std::vector<JumpSuccessor>& out);
 
 private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };
+
+/// Line of sight with the exact rule of path.hpp's line_of_sight (every cell the segment
+/// touches, at an edge or a corner included, is free), on padded indices without bounds checks;
+/// a and b must be cells of the grid. Threat is ignored.
+bool fast_line_of_sight(const Grid& grid, Cell a, Cell b) noexcept;
 
 /// Cells of a path given by points joined by straight or diagonal runs (JPS jump points).
 void expand_straight_runs(const Grid& grid, const std::vector<Grid::Index>& points, std::vector<Cell>& cells);
