@@ -31,8 +31,16 @@ int main(int argc, char** argv) {
         ->expected(3);
     cmd.add_option("--topic", opt.topics,
                    "ULog topic written as nav records: vehicle_attitude, vehicle_global_position (source reference), "
-                   "or their _groundtruth (source truth); DataFlash NKF1 or XKF1 (source reference)")
+                   "or their _groundtruth (source truth); DataFlash NKF1 or XKF1 (source reference); any other ULog "
+                   "topic as ulog records holding every field")
         ->delimiter(',');
+    cmd.add_option("--dump-topic", opt.dump_topics,
+                   "ULog topic written as ulog records holding every field (any topic, the nav ones too)")
+        ->delimiter(',');
+    cmd.add_option("--geoid-undulation-m", opt.geoid_undulation_m,
+                   "Geoid height above the WGS-84 ellipsoid, for logs that give only the altitude above MSL: "
+                   "h_m = MSL altitude + N [m]")
+        ->check(CLI::Range(-150.0, 150.0));
     cmd.add_option("--profile", opt.profile,
                    "Device profile (JSON) of a serial IMU's framed record, see examples/devices/README.md");
     cmd.add_option("--imu-instance", opt.imu_instance, "DataFlash IMU written as imu records: 0 IMU, 1 IMU2, 2 IMU3")

@@ -1,10 +1,12 @@
 // imu-capture: decoders from lib/capture into time-ordered imu, gps and nav record streams.
 #include "ohby/app/imu_capture.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <memory>
 #include <queue>
+#include <type_traits>
 #include <variant>
 
 #include <fmt/format.h>
@@ -63,7 +65,13 @@ struct Out {
     }
 };
 
-using Item = std::variant<rec::Imu, rec::Gps, rec::Nav>;
+/// A dumped ULog topic sample ("ulog" record) and its time.
+struct TopicSample {
+    double t_s = 0.0;
+    rec::Other record;
+};
+
+using Item = std::variant<rec::Imu, rec::Gps, rec::Nav, TopicSample>;
 
 double time_of(const Item& i) {
     return std::visit([](const auto& r) { return r.t_s; }, i);
@@ -112,6 +120,7 @@ public:
         if (!opt_.no_gps) push(g);
     }
     void nav(const rec::Nav& n) override { push(n); }
+    void other(double t_s, const rec::Other& r) override { push(TopicSample{t_s, r}); }
     void log_text(double t_s, const std::string& level, const std::string& text) override {
         report_.info(fmt::format("log {:.6f} s {}: {}", t_s, level, text));
     }
@@ -156,12 +165,18 @@ private:
         if (have_last_[k] && t < last_[k]) {
             if (late_++ < 5)
                 report_.warn(fmt::format("{} record at {} s is older than one already written ({} s): dropped "
-                                         "(widen --reorder-s)", k == 0 ? "imu" : k == 1 ? "gps" : "nav", t, last_[k]));
+                                         "(widen --reorder-s)", kind_names[k], t, last_[k]));
             return;
         }
         have_last_[k] = true;
         last_[k] = t;
-        std::visit([&](const auto& r) { out_for(k).write(r); }, it);
+        if (auto* ts = std::get_if<TopicSample>(&it)) {
+            main_.get().write(rec::Record(std::move(ts->record)));
+            return;
+        }
+        std::visit([&](const auto& r) {
+            if constexpr (!std::is_same_v<std::decay_t<decltype(r)>, TopicSample>) out_for(k).write(r);
+        }, it);
     }
 
     io::RecordWriter& out_for(std::size_t k) {
@@ -183,14 +198,16 @@ private:
         heap_;
     std::size_t seq_ = 0;
     double newest_ = -1e300;
-    double last_[3] = {};
-    bool have_last_[3] = {};
+    static constexpr const char* kind_names[4] = {"imu", "gps", "nav", "ulog"};
+    double last_[4] = {};
+    bool have_last_[4] = {};
     std::size_t late_ = 0;
 };
 
 std::size_t decode(capture::InputFormat fmt_in, capture::ByteReader& in, capture::ByteSource& src, CaptureSink& sink,
                    const ImuCaptureOptions& opt, const cli::Common& common, const capture::CsvColumns& cols,
-                   const std::vector<std::string>& ulog_topics, const std::string& df_nav, core::Reporter& report);
+                   const std::vector<std::string>& ulog_topics, const std::vector<std::string>& dump_topics,
+                   const std::string& df_nav, std::optional<double> geoid, core::Reporter& report);
 
 volatile std::sig_atomic_t stop_requested = 0;
 
@@ -235,7 +252,16 @@ int imu_capture(const ImuCaptureOptions& opt_in, const cli::Common& common, core
         if (opt.axes.empty()) opt.axes = profile->axes;
     }
     std::string df_nav;
-    std::vector<std::string> ulog_topics;
+    std::vector<std::string> ulog_topics, dump_topics;
+    auto add_dump = [&](const std::string& t) {
+        // PX4 topic names are [a-z0-9_].
+        bool name_ok = !t.empty() && std::all_of(t.begin(), t.end(), [](char c) {
+            return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+        });
+        if (!name_ok) throw core::UsageError(fmt::format("--topic \"{}\": not a topic name (letters, digits and _)", t));
+        if (std::find(dump_topics.begin(), dump_topics.end(), t) == dump_topics.end()) dump_topics.push_back(t);
+    };
+    for (const std::string& t : opt.dump_topics) add_dump(t);
     for (const std::string& t : opt.topics) {
         if (t == "NKF1" || t == "XKF1") {
             if (!df_nav.empty() && df_nav != t)
@@ -244,10 +270,14 @@ int imu_capture(const ImuCaptureOptions& opt_in, const cli::Common& common, core
         } else if (capture::ulog_nav_topic_known(t)) {
             ulog_topics.push_back(t);
         } else {
-            throw core::UsageError(fmt::format("--topic \"{}\": known topics are vehicle_attitude, vehicle_global_position, "
-                                               "vehicle_attitude_groundtruth, vehicle_global_position_groundtruth (ULog), "
-                                               "NKF1, XKF1 (DataFlash)", t));
+            add_dump(t);  // any other ULog topic is dumped field by field
         }
+    }
+    std::optional<double> geoid;
+    if (!std::isnan(opt.geoid_undulation_m)) {
+        if (!(std::abs(opt.geoid_undulation_m) <= 150.0))
+            throw core::UsageError(fmt::format("--geoid-undulation-m {}: not a geoid height (-150 to 150 m)", opt.geoid_undulation_m));
+        geoid = opt.geoid_undulation_m;
     }
     if (opt.imu_instance < 0 || opt.imu_instance > 2) throw core::UsageError("--imu-instance must be 0, 1 or 2");
     if (!(opt.reorder_s >= 0)) throw core::UsageError("--reorder-s must not be negative");
@@ -291,6 +321,9 @@ int imu_capture(const ImuCaptureOptions& opt_in, const cli::Common& common, core
         }
     }
     if (!profile) report.info(fmt::format("{}: {} input", src.name(), capture::input_format_name(fmt_in)));
+    if (!dump_topics.empty() && (profile || fmt_in != capture::InputFormat::ulog))
+        throw core::UsageError(fmt::format("--topic \"{}\": only ULog input has such topics (the nav topics of ULog; "
+                                           "NKF1, XKF1 of DataFlash)", dump_topics.front()));
 
     CaptureSink sink(opt, common, report);
     std::size_t skipped = 0;
@@ -305,7 +338,7 @@ int imu_capture(const ImuCaptureOptions& opt_in, const cli::Common& common, core
             if (st.partial > 0) report.info(fmt::format("{}: {} frame(s) cut by the end of the input", src.name(), st.partial));
             skipped = st.bad();
         } else {
-            skipped = decode(fmt_in, in, src, sink, opt, common, cols, ulog_topics, df_nav, report);
+            skipped = decode(fmt_in, in, src, sink, opt, common, cols, ulog_topics, dump_topics, df_nav, geoid, report);
         }
     } catch (const core::Error& e) {
         // Everything decoded before the error is written, then the error ends the run.
@@ -331,7 +364,8 @@ namespace {
 
 std::size_t decode(capture::InputFormat fmt_in, capture::ByteReader& in, capture::ByteSource& src, CaptureSink& sink,
                    const ImuCaptureOptions& opt, const cli::Common& common, const capture::CsvColumns& cols,
-                   const std::vector<std::string>& ulog_topics, const std::string& df_nav, core::Reporter& report) {
+                   const std::vector<std::string>& ulog_topics, const std::vector<std::string>& dump_topics,
+                   const std::string& df_nav, std::optional<double> geoid, core::Reporter& report) {
     std::size_t skipped = 0;
     switch (fmt_in) {
         case capture::InputFormat::ulog: {
@@ -339,12 +373,18 @@ std::size_t decode(capture::InputFormat fmt_in, capture::ByteReader& in, capture
             uo.imu = !opt.no_imu;
             uo.gps = !opt.no_gps;
             uo.nav_topics = ulog_topics;
+            uo.dump_topics = dump_topics;
+            uo.geoid_undulation_m = geoid;
             uo.keep_going = common.keep_going;
             capture::UlogStats st = capture::decode_ulog(in, sink, uo);
-            report.info(fmt::format("{}: ULog v{}, {} bytes: {} imu, {} gps, {} nav; {} dropouts ({} ms); {} samples without "
-                                    "time, {} GPS samples without a fix",
-                                    src.name(), st.version, st.bytes, st.imu, st.gps, st.nav, st.dropouts, st.dropout_total_ms,
-                                    st.no_time, st.gps_no_fix));
+            report.info(fmt::format("{}: ULog v{}, {} bytes: {} imu, {} gps, {} nav, {} ulog; {} dropouts ({} ms); {} samples "
+                                    "without time, {} GPS samples without a fix",
+                                    src.name(), st.version, st.bytes, st.imu, st.gps, st.nav, st.dumped, st.dropouts,
+                                    st.dropout_total_ms, st.no_time, st.gps_no_fix));
+            for (const std::string& t : dump_topics) {
+                bool logged = std::any_of(st.topics.begin(), st.topics.end(), [&](const capture::UlogTopic& u) { return u.name == t; });
+                if (!logged) report.warn(fmt::format("{}: --topic \"{}\": the log has no such topic", src.name(), t));
+            }
             if (st.corrupt > 0) report.warn(fmt::format("{}: {} corrupt message(s) skipped ({} bytes)", src.name(), st.corrupt, st.skipped_bytes));
             if (st.truncated_bytes > 0)
                 report.warn(fmt::format("{}: the last message is cut off ({} bytes ignored)", src.name(), st.truncated_bytes));
@@ -382,11 +422,14 @@ std::size_t decode(capture::InputFormat fmt_in, capture::ByteReader& in, capture
             dopt.gps = !opt.no_gps;
             dopt.nav_message = df_nav;
             dopt.imu_instance = opt.imu_instance;
+            dopt.geoid_undulation_m = geoid;
             dopt.keep_going = common.keep_going;
             capture::DataflashStats st = capture::decode_dataflash(in, sink, dopt);
             report.info(fmt::format("{}: DataFlash, {} bytes, {} messages of {} types: {} imu, {} gps, {} nav; {} GPS "
                                     "messages without a fix",
                                     src.name(), st.bytes, st.messages, st.counts.size(), st.imu, st.gps, st.nav, st.gps_no_fix));
+            if (st.gps_h_undulation > 0)
+                report.info(fmt::format("{}: {} gps record(s) with h_m = Alt - GPA Und (ellipsoidal height)", src.name(), st.gps_h_undulation));
             if (st.resyncs > 0)
                 report.warn(fmt::format("{}: {} corrupt byte(s) skipped in {} place(s)", src.name(), st.skipped_bytes, st.resyncs));
             if (st.truncated_bytes > 0)

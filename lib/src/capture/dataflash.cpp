@@ -56,7 +56,7 @@ std::vector<std::string> split_columns(const std::string& s) {
 }
 
 /// What the decoder does with a message type.
-enum class Role { none, imu, gps, nav, origin, msg };
+enum class Role { none, imu, gps, gpa, nav, origin, msg };
 
 struct TypeInfo {
     bool known = false;
@@ -83,6 +83,17 @@ public:
     }
 
     DataflashStats run() {
+        try {
+            return run_messages();
+        } catch (const core::Error&) {
+            // A GPS record held for its GPA was decoded before the error: it is written too.
+            release_gps(std::nullopt);
+            throw;
+        }
+    }
+
+private:
+    DataflashStats run_messages() {
         if (!in_.ensure(3) || in_.data()[0] != dataflash_head1 || in_.data()[1] != dataflash_head2)
             throw core::DataError(in_.name(), "not an ArduPilot DataFlash log (no A3 95 message header at byte 0)");
         sink_.time_base("boot");
@@ -105,6 +116,7 @@ public:
             message(ti, in_.data() + 3, at);
             in_.consume(ti.f.length);
         }
+        release_gps(std::nullopt);
         if (!pending_.empty()) {
             st_.nav_no_origin += pending_.size();
             sink_.warn(fmt::format("{}: {} {} message(s) without an EKF origin (no ORGN type 0): no nav records for them",
@@ -114,7 +126,6 @@ public:
         return std::move(st_);
     }
 
-private:
     void truncated(std::size_t need) {
         std::size_t have = in_.available();
         if (!opt_.keep_going)
@@ -178,6 +189,7 @@ private:
         switch (ti.role) {
             case Role::imu: imu(ti, p); break;
             case Role::gps: gps(ti, p); break;
+            case Role::gpa: gpa(ti, p); break;
             case Role::nav: nav(ti, p); break;
             case Role::origin: origin(ti, p); break;
             case Role::msg:
@@ -258,6 +270,13 @@ private:
             ti.inst = numeric("I");
             ti.inst_value = n == "GPS" ? 0 : 1;
             ti.role = Role::gps;
+        } else if (opt_.gps && (n == "GPA" || n == "GPA2")) {
+            // ArduPilot 4.1+: Und, the geoid undulation (MSL - ellipsoid) of the GPS message of the same TimeUS.
+            if (!cols({"Und"})) return;
+            ti.inst = numeric("I");
+            ti.inst_value = n == "GPA" ? 0 : 1;
+            ti.role = Role::gpa;
+            have_und_format_ = true;
         } else if (!opt_.nav_message.empty() && n == opt_.nav_message) {
             if (!cols({"Roll", "Pitch", "Yaw", "VN", "VE", "VD", "PN", "PE", "PD"})) return;
             ti.inst = numeric("C");
@@ -329,16 +348,12 @@ private:
         g.lat_rad = core::deg2rad(num(ti, 1, p));
         g.lon_rad = core::deg2rad(num(ti, 2, p));
         double alt = num(ti, 3, p);
-        // ArduPilot logs the altitude above MSL only.
+        // GPS Alt is above MSL; h_m is set when the undulation is known (release_gps).
         g.h_m = alt;
         g.alt_msl_m = alt;
         if (!std::isfinite(g.lat_rad) || !std::isfinite(g.lon_rad) || !std::isfinite(g.h_m)) {
             ++st_.not_finite;
             return;
-        }
-        if (!warned_msl_) {
-            warned_msl_ = true;
-            sink_.warn("DataFlash GPS messages give no ellipsoidal height: gps h_m is the altitude above mean sea level");
         }
         if (ti.c[4] >= 0 && ti.c[5] >= 0) {
             // Ground speed and course over ground [deg from north]; VZ is the NED down velocity
@@ -355,8 +370,52 @@ private:
             double h = num(ti, 8, p);
             if (std::isfinite(h) && h >= 0 && h < 99.99) g.hdop = h;  // 99.99 is "unknown" in AP_GPS
         }
+        release_gps(std::nullopt);
+        if (have_und_format_) {
+            // The GPA of the same TimeUS follows: hold the record for its undulation.
+            held_gps_ = g;
+            held_gps_time_ = dataflash_number(ti.f, ti.t, p);
+            return;
+        }
+        held_gps_ = g;
+        release_gps(std::nullopt);
+    }
+
+    void gpa(const TypeInfo& ti, const std::uint8_t* p) {
+        if (instance(ti, p) != 0) return;
+        const double und = num(ti, 0, p);
+        // AP_GPS logs 0 when the receiver reports no undulation.
+        if (!std::isfinite(und) || und == 0.0) return;
+        und_ = und;
+        if (held_gps_ && dataflash_number(ti.f, ti.t, p) == held_gps_time_) release_gps(und);
+    }
+
+    /// Writes the held GPS record, its h_m from `und` (its own GPA), else the latest undulation,
+    /// else the user's geoid height, else the MSL altitude.
+    void release_gps(std::optional<double> und) {
+        if (!held_gps_) return;
+        rec::Gps& g = *held_gps_;
+        const double alt = *g.alt_msl_m;
+        if (!und) und = und_;
+        if (und) {
+            // ArduPilot's undulation is MSL - ellipsoid (AP_GPS: alt_ellipsoid = alt - undulation).
+            g.h_m = alt - *und;
+            ++st_.gps_h_undulation;
+        } else if (opt_.geoid_undulation_m) {
+            // Ellipsoidal height = orthometric (MSL) height + geoid height: h = H + N.
+            g.h_m = alt + *opt_.geoid_undulation_m;
+        } else {
+            g.h_m = alt;
+            ++st_.gps_h_msl;
+            if (!warned_msl_) {
+                warned_msl_ = true;
+                sink_.warn("DataFlash GPS messages give no ellipsoidal height (no GPA undulation): gps h_m is the "
+                           "altitude above mean sea level (give --geoid-undulation-m)");
+            }
+        }
         ++st_.gps;
         sink_.gps(g);
+        held_gps_.reset();
     }
 
     struct Pending {
@@ -412,7 +471,10 @@ private:
         lat0_ = core::deg2rad(num(ti, 1, p));
         lon0_ = core::deg2rad(num(ti, 2, p));
         h0_ = num(ti, 3, p);
-        if (!have_origin_)
+        // ORGN Alt is above MSL: the latest GPA undulation, else the user's geoid height, makes it ellipsoidal.
+        if (und_) h0_ -= *und_;
+        else if (opt_.geoid_undulation_m) h0_ += *opt_.geoid_undulation_m;
+        else if (!have_origin_)
             sink_.warn("DataFlash EKF origin (ORGN) gives no ellipsoidal height: nav h_m is the altitude above mean sea level");
         have_origin_ = true;
         while (!pending_.empty()) {
@@ -429,6 +491,10 @@ private:
     bool have_imu_t_ = false;
     double imu_t_ = 0;
     bool warned_msl_ = false;
+    bool have_und_format_ = false;       // a GPA format with an Und column is defined
+    std::optional<double> und_;          // latest GPA undulation (MSL - ellipsoid) [m]
+    std::optional<rec::Gps> held_gps_;   // GPS record waiting for its GPA
+    double held_gps_time_ = 0;           // its TimeUS
     bool have_origin_ = false;
     double lat0_ = 0, lon0_ = 0, h0_ = 0;
     std::deque<Pending> pending_;

@@ -111,6 +111,83 @@ struct Ref {
 
 enum class Role { none, imu, gps, att, pos, lpos };
 
+bool ends_with(std::string_view s, std::string_view suf);
+
+/// One field of a dumped topic: a basic value, or (count > 0) a char array given as a string.
+struct DumpField {
+    std::string name;
+    Basic type;
+    std::size_t offset;
+    std::size_t chars = 0;  ///< char array length (type chr), else 0
+};
+
+/// The fields of a dumped topic: the flattened fields, with each char array made one string.
+std::vector<DumpField> dump_fields(const std::vector<Flat>& flat) {
+    std::vector<DumpField> out;
+    for (std::size_t i = 0; i < flat.size(); ++i) {
+        const Flat& f = flat[i];
+        if (f.name.rfind("_padding", 0) == 0) continue;  // pyulog's ulog2csv leaves padding out
+        const std::string_view first = "[0]";
+        if (f.type == Basic::chr && ends_with(f.name, first)) {
+            std::string base = f.name.substr(0, f.name.size() - first.size());
+            std::size_t k = 1;
+            while (i + k < flat.size() && flat[i + k].type == Basic::chr && flat[i + k].name == fmt::format("{}[{}]", base, k)) ++k;
+            out.push_back({std::move(base), Basic::chr, f.offset, k});
+            i += k - 1;
+            continue;
+        }
+        out.push_back({f.name, f.type, f.offset, 0});
+    }
+    // A field named as one of the record's own keys is written with a leading underscore (PX4
+    // names no field so but _padding, which is left out).
+    for (DumpField& f : out)
+        if (f.name == "type" || f.name == "t_s" || f.name == "topic" || f.name == "multi_id") f.name.insert(0, "_");
+    return out;
+}
+
+/// Appends `s` as a JSON string; bytes outside printable ASCII are escaped (\u00XX, as Latin-1),
+/// so that any logged bytes give valid JSON.
+void append_json_string(std::string& out, std::string_view s) {
+    out.push_back('"');
+    for (char c : s) {
+        const auto u = static_cast<unsigned char>(c);
+        if (c == '"' || c == '\\') {
+            out.push_back('\\');
+            out.push_back(c);
+        } else if (u < 0x20 || u >= 0x7f) {
+            out += fmt::format("\\u{:04x}", u);
+        } else {
+            out.push_back(c);
+        }
+    }
+    out.push_back('"');
+}
+
+/// A basic value as a raw JSON number (exact for integers, shortest round trip for floats), or
+/// "" for NaN and infinities.
+std::string json_number(const std::uint8_t* p, Basic b) {
+    switch (b) {
+        case Basic::i8: return fmt::format("{}", load<std::int8_t>(p));
+        case Basic::u8: case Basic::boolean: case Basic::chr: return fmt::format("{}", load<std::uint8_t>(p));
+        case Basic::i16: return fmt::format("{}", load<std::int16_t>(p));
+        case Basic::u16: return fmt::format("{}", load<std::uint16_t>(p));
+        case Basic::i32: return fmt::format("{}", load<std::int32_t>(p));
+        case Basic::u32: return fmt::format("{}", load<std::uint32_t>(p));
+        case Basic::i64: return fmt::format("{}", load<std::int64_t>(p));
+        case Basic::u64: return fmt::format("{}", load<std::uint64_t>(p));
+        case Basic::f32: {
+            float v = load<float>(p);
+            return std::isfinite(v) ? fmt::format("{}", v) : std::string();
+        }
+        case Basic::f64: {
+            double v = load<double>(p);
+            return std::isfinite(v) ? fmt::format("{}", v) : std::string();
+        }
+        case Basic::none: return {};
+    }
+    return {};
+}
+
 struct Sub {
     std::size_t topic = 0;  ///< index into stats.topics
     std::size_t min_size = 0, max_size = 0;
@@ -126,6 +203,9 @@ struct Sub {
     // nav
     Ref q[4], glat, glon, galt, galt_ell, gvel[3], lvel[3];
     bool gps_is_sensor_gps = false;
+    // dump (UlogOptions::dump_topics)
+    bool dumped = false;
+    std::vector<DumpField> dump;
 };
 
 /// Latest state of one nav family (reference or truth).
@@ -417,6 +497,12 @@ private:
         st_.topics.push_back({name, multi, min_size, 0});
         sub->topic = st_.topics.size() - 1;
         classify(*sub, name, multi, flat);
+        if (std::find(opt_.dump_topics.begin(), opt_.dump_topics.end(), name) != opt_.dump_topics.end()) {
+            sub->dumped = true;
+            sub->dump = dump_fields(flat);
+            if (!sub->timestamp.present())
+                sink_.warn(fmt::format("{} has no timestamp field: no ulog records", name));
+        }
         index_[id] = static_cast<int>(subs_.size());
         subs_.push_back(std::move(sub));
         return true;
@@ -493,7 +579,7 @@ private:
             s.epv = find(flat, "epv");
             s.t_sample = find(flat, "timestamp_sample");
             if (s.glat.present() && s.glon.present() && (s.galt.present() || s.galt_ell.present())) s.role = Role::pos;
-            if (!s.galt_ell.present() && s.role == Role::pos)
+            if (!s.galt_ell.present() && s.role == Role::pos && !opt_.geoid_undulation_m)
                 sink_.warn(fmt::format("{} has no alt_ellipsoid: nav h_m is the altitude above mean sea level", name));
         } else if (base == "vehicle_local_position") {
             s.lvel[0] = find(flat, "vx");
@@ -527,7 +613,49 @@ private:
             case Role::gps: gps(s, d, ts); break;
             case Role::att: case Role::pos: case Role::lpos: nav(s, d, ts); break;
         }
+        if (s.dumped) dump(s, d, ts);
         return true;
+    }
+
+    void dump(const Sub& s, const std::uint8_t* d, std::uint64_t ts) {
+        if (!s.timestamp.present()) return;
+        if (ts == 0) {
+            ++st_.no_time;
+            return;
+        }
+        const UlogTopic& topic = st_.topics[s.topic];
+        rec::Other r;
+        r.type = "ulog";
+        r.fields.reserve(s.dump.size() + 3);
+        const double t_s = us_to_s(ts);
+        r.fields.emplace_back("t_s", fmt::format("{}", t_s));
+        std::string name;
+        append_json_string(name, topic.name);
+        r.fields.emplace_back("topic", std::move(name));
+        r.fields.emplace_back("multi_id", fmt::format("{}", topic.multi_id));
+        for (const DumpField& f : s.dump) {
+            std::string v;
+            if (f.chars > 0) {
+                std::string_view text(reinterpret_cast<const char*>(d + f.offset), f.chars);
+                auto z = text.find('\0');
+                if (z != std::string_view::npos) text = text.substr(0, z);
+                append_json_string(v, text);
+            } else {
+                v = json_number(d + f.offset, f.type);
+                if (v.empty()) continue;  // NaN or infinite: unknown, left out
+            }
+            r.fields.emplace_back(f.name, std::move(v));
+        }
+        ++st_.dumped;
+        sink_.other(t_s, r);
+    }
+
+    /// The time of validity of a sample: `timestamp_sample` when it is plausible (set, and not
+    /// after the publication `timestamp`; the v1.15 SITL log sets it to a UTC time), else `timestamp`.
+    static std::uint64_t sample_time(const Sub& s, const std::uint8_t* d, std::uint64_t ts) {
+        if (!s.t_sample.present()) return ts;
+        const std::uint64_t t = s.t_sample.get_u64(d);
+        return t > 0 && t <= ts ? t : ts;
     }
 
     static double us_to_s(std::uint64_t us) { return static_cast<double>(us) * 1e-6; }
@@ -577,8 +705,7 @@ private:
     void gps(Sub& s, const std::uint8_t* d, std::uint64_t ts) {
         // vehicle_gps_position is the blended/selected receiver; sensor_gps only when it is not logged.
         if (s.gps_is_sensor_gps && have_vehicle_gps_) return;
-        std::uint64_t t = ts;
-        if (s.t_sample.present() && s.t_sample.get_u64(d) > 0) t = s.t_sample.get_u64(d);
+        const std::uint64_t t = sample_time(s, d, ts);
         if (t == 0) {
             ++st_.no_time;
             return;
@@ -605,11 +732,20 @@ private:
         }
         // Some drivers leave alt_ellipsoid at 0: then the height is the altitude above MSL.
         if (have_ell && ell == 0.0 && have_msl && msl != 0.0) have_ell = false;
-        if (!have_ell && !warned_msl_) {
-            warned_msl_ = true;
-            sink_.warn("GPS samples without an ellipsoidal height: gps h_m is the altitude above mean sea level");
+        if (have_ell) {
+            g.h_m = ell;
+        } else if (opt_.geoid_undulation_m) {
+            // Ellipsoidal height = orthometric (MSL) height + geoid height: h = H + N.
+            g.h_m = msl + *opt_.geoid_undulation_m;
+        } else {
+            g.h_m = msl;
+            ++st_.gps_h_msl;
+            if (!warned_msl_) {
+                warned_msl_ = true;
+                sink_.warn("GPS samples without an ellipsoidal height: gps h_m is the altitude above mean sea level "
+                           "(give --geoid-undulation-m)");
+            }
         }
-        g.h_m = have_ell ? ell : msl;
         if (have_msl) g.alt_msl_m = finite(msl);
         if (!std::isfinite(g.lat_rad) || !std::isfinite(g.lon_rad) || !std::isfinite(g.h_m)) {
             ++st_.not_finite;
@@ -651,7 +787,7 @@ private:
             }
         } else if (s.role == Role::pos) {
             double lat = s.glat.get(d), lon = s.glon.get(d);
-            double h = s.galt_ell.present() ? s.galt_ell.get(d) : s.galt.get(d);
+            double h = s.galt_ell.present() ? s.galt_ell.get(d) : s.galt.get(d) + opt_.geoid_undulation_m.value_or(0.0);
             if (std::isfinite(lat) && std::isfinite(lon) && std::isfinite(h)) {
                 n.lat_rad = core::deg2rad(lat);
                 n.lon_rad = core::deg2rad(lon);
@@ -675,8 +811,7 @@ private:
             }
         }
         if (!s.trigger) return;
-        std::uint64_t t = ts;
-        if (s.t_sample.present() && s.t_sample.get_u64(d) > 0) t = s.t_sample.get_u64(d);
+        const std::uint64_t t = sample_time(s, d, ts);
         if (t == 0) {
             ++st_.no_time;
             return;

@@ -61,14 +61,16 @@ TEST_CASE("fuzz: a ULog timestamp_sample of 2^64 - 1 us is read exactly, not thr
                          "int32_t lon;int32_t alt;uint8_t fix_type;");
     log += ulog_msg('A', std::string("\0", 1) + le(7, 2) + "vehicle_gps_position");
     const std::uint64_t max = ~std::uint64_t{0};
-    log += ulog_msg('D', le(7, 2) + le(5000, 8) + le(max, 8) + le(473977000, 4) + le(85456000, 4) + le(488000, 4) + '\x03');
+    // timestamp_sample is used when it is not after timestamp: both near 2^64 here.
+    const std::uint64_t sample = max - (std::uint64_t{1} << 20);
+    log += ulog_msg('D', le(7, 2) + le(max, 8) + le(sample, 8) + le(473977000, 4) + le(85456000, 4) + le(488000, 4) + '\x03');
     MemorySource src(log, "ts.ulg");
     ByteReader in(src);
     Keep sink;
     const UlogStats st = decode_ulog(in, sink);
     CHECK(st.no_time == 0);
     REQUIRE(sink.gpss.size() == 1);
-    CHECK(sink.gpss[0].t_s == Approx(static_cast<double>(max) * 1e-6));
+    CHECK(sink.gpss[0].t_s == static_cast<double>(sample) * 1e-6);
     // The fuzzer's input (a nav trigger topic with such a timestamp_sample) decodes cleanly.
     MemorySource src2(regression("ulog", "timestamp-sample-2p64"), "fuzz.ulg");
     ByteReader in2(src2);

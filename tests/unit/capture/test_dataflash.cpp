@@ -1,7 +1,9 @@
 // DataFlash decoder tests: the pymavlink test log against pymavlink's mavlogdump of it, and edge cases.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -284,4 +286,120 @@ TEST_CASE("dataflash: damaged logs never crash (random byte corruption, keep_goi
             CHECK((static_cast<unsigned char>(bad[0]) != 0xA3 || static_cast<unsigned char>(bad[1]) != 0x95));
         }
     }
+}
+
+namespace {
+
+/// A FMT message (89 bytes) defining `type`.
+std::string df_fmt(std::uint8_t type, std::uint8_t length, const char* name, const char* format, const char* columns) {
+    std::string m(89, '\0');
+    m[0] = '\xA3';
+    m[1] = '\x95';
+    m[2] = '\x80';
+    m[3] = static_cast<char>(type);
+    m[4] = static_cast<char>(length);
+    std::memcpy(&m[5], name, std::strlen(name));
+    std::memcpy(&m[9], format, std::strlen(format));
+    std::memcpy(&m[25], columns, std::strlen(columns));
+    return m;
+}
+
+template <class T>
+void put(std::string& s, T v) {
+    char b[sizeof v];
+    std::memcpy(b, &v, sizeof v);
+    s.append(b, sizeof v);
+}
+
+/// A GPS message in the ArduPlane 3.8 layout of the pymavlink log (QBIHBcLLefffB, 46 bytes).
+std::string df_gps(std::uint64_t t_us, double lat_deg, double lon_deg, double alt_m) {
+    std::string m("\xA3\x95\x82", 3);
+    put<std::uint64_t>(m, t_us);
+    put<std::uint8_t>(m, 3);
+    put<std::uint32_t>(m, 6448000);
+    put<std::uint16_t>(m, 1973);
+    put<std::uint8_t>(m, 11);
+    put<std::int16_t>(m, 77);
+    put<std::int32_t>(m, static_cast<std::int32_t>(std::lround(lat_deg * 1e7)));
+    put<std::int32_t>(m, static_cast<std::int32_t>(std::lround(lon_deg * 1e7)));
+    put<std::int32_t>(m, static_cast<std::int32_t>(std::lround(alt_m * 100)));
+    put<float>(m, 0.2f);
+    put<float>(m, 36.87f);
+    put<float>(m, 0.35f);
+    put<std::uint8_t>(m, 1);
+    return m;
+}
+
+/// A GPA message in the ArduPilot 4.1+ layout with Und (QBCCCCfBIHfB, 36 bytes).
+std::string df_gpa(std::uint64_t t_us, float und_m) {
+    std::string m("\xA3\x95\x83", 3);
+    put<std::uint64_t>(m, t_us);
+    put<std::uint8_t>(m, 0);
+    for (int i = 0; i < 4; ++i) put<std::uint16_t>(m, 120);
+    put<float>(m, 0.0f);
+    put<std::uint8_t>(m, 1);
+    put<std::uint32_t>(m, static_cast<std::uint32_t>(t_us / 1000));
+    put<std::uint16_t>(m, 200);
+    put<float>(m, und_m);
+    put<std::uint8_t>(m, 40);
+    return m;
+}
+
+}  // namespace
+
+TEST_CASE("dataflash: GPA Und (ArduPilot 4.1+) makes h_m ellipsoidal; without it MSL or MSL + geoid height") {
+    const std::string head =
+        df_fmt(130, 46, "GPS", "QBIHBcLLefffB", "TimeUS,Status,GMS,GWk,NSats,HDop,Lat,Lng,Alt,Spd,GCrs,VZ,U") +
+        df_fmt(131, 36, "GPA", "QBCCCCfBIHfB", "TimeUS,I,VDop,HAcc,VAcc,SAcc,YAcc,VV,SMS,Delta,Und,cn0");
+    // ArduPilot's undulation is MSL - ellipsoid: at Canberra the geoid is ~20 m above the ellipsoid,
+    // so Und ~ -20 m and h = Alt - Und = Alt + 20.
+    const std::string bytes = head + df_gps(1000000, -35.3626277, 149.1653034, 588.82) + df_gpa(1000000, -20.25f) +
+                              df_gps(1200000, -35.3626, 149.1653, 589.0) + df_gpa(1200000, 0.0f) +  // 0: not given
+                              df_gps(1400000, -35.3626, 149.1653, 589.5);                         // no GPA: end
+    Collect c;
+    DataflashStats st = decode_bytes(bytes, c);
+    REQUIRE(c.gpss.size() == 3);
+    CHECK(st.gps == 3);
+    CHECK(st.gps_h_undulation == 3);
+    CHECK(st.gps_h_msl == 0);
+    CHECK(c.gpss[0].h_m == Approx(588.82 + 20.25).margin(1e-4));
+    CHECK(*c.gpss[0].alt_msl_m == Approx(588.82).margin(1e-9));
+    // Und 0 and a GPS message without its GPA take the latest undulation.
+    CHECK(c.gpss[1].h_m == Approx(589.0 + 20.25).margin(1e-4));
+    CHECK(c.gpss[2].h_m == Approx(589.5 + 20.25).margin(1e-4));
+    CHECK(c.warnings.empty());
+    for (std::size_t i = 1; i < c.gpss.size(); ++i) CHECK(c.gpss[i].t_s > c.gpss[i - 1].t_s);
+
+    // A GPS message held for its GPA is still written when the log is corrupt right after it.
+    Collect cut;
+    CHECK_THROWS_AS(decode_bytes(head + df_gps(1000000, -35.36, 149.16, 588.0) + "junk", cut), core::DataError);
+    REQUIRE(cut.gpss.size() == 1);
+    CHECK(cut.gpss[0].h_m == 588.0);  // no undulation known: MSL
+}
+
+TEST_CASE("dataflash: the pymavlink log has no undulation: MSL with one warning, or MSL + --geoid-undulation-m") {
+    Collect plain;
+    DataflashOptions o;
+    o.keep_going = true;
+    o.nav_message = "NKF1";
+    DataflashStats st = decode_bytes(slurp(bin_path), plain, o);
+    REQUIRE(plain.gpss.size() == 5);
+    CHECK(st.gps_h_msl == 5);
+    CHECK(st.gps_h_undulation == 0);
+    CHECK(plain.gpss[0].h_m == Approx(588.82));
+    CHECK(std::count_if(plain.warnings.begin(), plain.warnings.end(), [](const std::string& w) {
+              return w.find("no ellipsoidal height") != std::string::npos;
+          }) == 2);  // GPS and the EKF origin
+    Collect geoid;
+    o.geoid_undulation_m = 19.9;
+    st = decode_bytes(slurp(bin_path), geoid, o);
+    REQUIRE(geoid.gpss.size() == 5);
+    CHECK(st.gps_h_msl == 0);
+    CHECK(geoid.gpss[0].h_m == Approx(588.82 + 19.9));
+    CHECK(*geoid.gpss[0].alt_msl_m == Approx(588.82));
+    REQUIRE(geoid.navs.size() == plain.navs.size());
+    CHECK(geoid.navs[0].h_m == Approx(plain.navs[0].h_m + 19.9));
+    CHECK(std::none_of(geoid.warnings.begin(), geoid.warnings.end(), [](const std::string& w) {
+        return w.find("no ellipsoidal height") != std::string::npos;
+    }));
 }

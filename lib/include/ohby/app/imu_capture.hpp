@@ -1,6 +1,7 @@
 // imu-capture: decode autopilot logs, GNSS receiver output and IMU text files into imu/gps records.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -21,7 +22,14 @@ struct ImuCaptureOptions {
     std::string gps_out;               ///< --gps: gps records to this file instead of -o
     std::string axes;                  ///< --axes: "-x,-y,-z" or a preset (onavi-ascii, onavi-binary)
     std::vector<double> mount_rpy_deg; ///< --mount-rpy-deg: sensor orientation in the body [deg]
-    std::vector<std::string> topics;   ///< --topic: ULog topics, or DataFlash NKF1/XKF1, to write as nav records
+    /// --topic: ULog nav topics (vehicle_attitude, vehicle_global_position, their _groundtruth) or
+    /// DataFlash NKF1/XKF1 as nav records; any other ULog topic as "ulog" records (every field)
+    std::vector<std::string> topics;
+    /// --dump-topic: ULog topics (any, the nav ones too) as "ulog" records (every field)
+    std::vector<std::string> dump_topics;
+    /// --geoid-undulation-m: geoid height above the ellipsoid for logs with MSL altitude only [m]
+    /// (NaN: not given)
+    double geoid_undulation_m = std::numeric_limits<double>::quiet_NaN();
     int imu_instance = 0;              ///< --imu-instance: DataFlash IMU (0), IMU2 (1), IMU3 (2)
     std::string columns;               ///< --columns: CSV column map
     std::string profile;               ///< --profile: device profile (JSON) of a framed serial IMU record

@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -62,6 +63,9 @@ struct DataflashOptions {
     /// Bytes between messages (corruption) are counted and skipped, and a message cut off by the
     /// end of the input ends the decode, instead of a core::DataError.
     bool keep_going = false;
+    /// Geoid height N above the WGS-84 ellipsoid [m] (as NMEA's geoid separation), used when the
+    /// log gives no undulation (no GPA Und, or Und 0): h = Alt + N, and the same for the EKF origin.
+    std::optional<double> geoid_undulation_m;
     /// Called for every message (FMT included), in log order (for dumps and tests).
     std::function<void(const DfFormat&, const std::uint8_t* payload)> on_message;
 };
@@ -78,6 +82,8 @@ struct DataflashStats {
     std::size_t imu = 0, gps = 0, nav = 0;  ///< records delivered
     std::size_t imu_first = 0;         ///< first IMU message of the instance: starts the clock only
     std::size_t gps_no_fix = 0;        ///< GPS messages with Status < 2 (no 2D/3D fix), not delivered
+    std::size_t gps_h_undulation = 0;  ///< gps records with h_m = Alt - GPA Und (ellipsoidal)
+    std::size_t gps_h_msl = 0;         ///< gps records with h_m = Alt (above MSL: no undulation)
     std::size_t nav_no_origin = 0;     ///< NKF1/XKF1 messages left without an EKF origin (ORGN), not delivered
     std::size_t not_finite = 0;        ///< messages with a NaN/Inf in a required value
     std::size_t log_messages = 0;      ///< MSG text messages
@@ -89,8 +95,10 @@ struct DataflashStats {
 
 /// Decodes a whole DataFlash stream. imu: TimeUS, GyrX/Y/Z [rad/s], AccX/Y/Z [m/s^2], dt the time
 /// since the previous message of the instance. gps: Status (2 2d, 3 3d, 4 dgps, 5 rtk_float,
-/// 6 rtk_fixed), Lat/Lng, Alt (above MSL: also h_m, with a warning), Spd/GCrs/VZ as vn/ve/vd,
-/// NSats, HDop. nav: Roll/Pitch/Yaw [deg], VN/VE/VD, and PN/PE/PD from the EKF origin (ORGN
+/// 6 rtk_fixed), Lat/Lng, Alt (above MSL, alt_msl_m), Spd/GCrs/VZ as vn/ve/vd, NSats, HDop;
+/// h_m = Alt - Und of the GPA message of the same TimeUS (ArduPilot 4.1+ logs the undulation
+/// MSL - ellipsoid there; a GPS message is held until that GPA or the next GPS), else the latest
+/// Und, else Alt + geoid_undulation_m, else Alt with a warning. nav: Roll/Pitch/Yaw [deg], VN/VE/VD, and PN/PE/PD from the EKF origin (ORGN
 /// type 0; samples before it are held, at most 4096). t_s is TimeUS [s since boot]. Throws
 /// core::DataError for an input that does not start with a DataFlash message, and (without
 /// keep_going) for corrupt bytes or a truncated message; the message names the byte offset.

@@ -18,6 +18,9 @@ public:
     virtual void imu(const rec::Imu&) {}
     virtual void gps(const rec::Gps&) {}
     virtual void nav(const rec::Nav&) {}
+    /// A record of a dynamic layout (a ULog topic sample dumped field by field, type "ulog"),
+    /// valid at `t_s` [s]; `r.fields` holds raw JSON values.
+    virtual void other(double /*t_s*/, const rec::Other& /*r*/) {}
     /// A text message logged by the vehicle (ULog 'L'/'C', DataFlash MSG): time [s], level
     /// ("ERROR", "WARNING", "INFO", ...), text.
     virtual void log_text(double /*t_s*/, const std::string& /*level*/, const std::string& /*text*/) {}

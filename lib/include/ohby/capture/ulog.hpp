@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -30,6 +31,17 @@ struct UlogOptions {
     /// vehicle_global_position, vehicle_attitude_groundtruth, vehicle_global_position_groundtruth.
     /// A nav record combines the trigger sample with the latest attitude, position and velocity.
     std::vector<std::string> nav_topics;
+    /// Topics whose samples (every instance) are each given as one "ulog" record through
+    /// Sink::other: t_s (from `timestamp`), topic, multi_id, then every field of the format as
+    /// pyulog flattens it (nested types dotted "a.b", arrays indexed "x[0]"; trailing `_padding`
+    /// fields left out), except that a char array is one string. Integers are written exactly,
+    /// float and double fields as their shortest round-trip decimal; a NaN or infinite value is
+    /// left out. Samples with timestamp 0 are counted (no_time) and not given.
+    std::vector<std::string> dump_topics;
+    /// Geoid height N above the WGS-84 ellipsoid [m] (as NMEA's geoid separation): when a GPS
+    /// topic gives no ellipsoidal height, h_m = altitude above MSL + N (no warning). Unset: h_m
+    /// is the MSL altitude, with a warning.
+    std::optional<double> geoid_undulation_m;
     /// Corrupt messages are counted and skipped (resync on the sync magic) and a truncated
     /// last message ends the decode, instead of a core::DataError.
     bool keep_going = false;
@@ -65,6 +77,8 @@ struct UlogStats {
     std::uint64_t skipped_bytes = 0;   ///< bytes skipped to resync or at appended offsets
     std::uint64_t truncated_bytes = 0; ///< bytes of a last, incomplete message (keep_going)
     std::size_t imu = 0, gps = 0, nav = 0;  ///< records delivered
+    std::size_t dumped = 0;            ///< "ulog" records delivered (dump_topics)
+    std::size_t gps_h_msl = 0;         ///< gps records whose h_m is the MSL altitude (no ellipsoid)
     std::size_t no_time = 0;           ///< samples with timestamp 0, not delivered
     std::size_t gps_no_fix = 0;        ///< GPS samples without a 2D/3D fix, not delivered
     std::size_t not_finite = 0;        ///< samples with a NaN/Inf in a required value
