@@ -1,6 +1,7 @@
 // tools/kf-fuse.cpp — fuse IMU and GPS records with an error-state Kalman filter.
 #include "ohby/app/kf_fuse.hpp"
 #include "ohby/cli/run.hpp"
+#include "ohby/kf/filter.hpp"
 
 int main(int argc, char** argv) {
     ohby::cli::Common common;
@@ -31,8 +32,8 @@ int main(int argc, char** argv) {
                   "nor passed on, and an outage record marks the window [s]")
         ->allow_extra_args(false);
     auto* n = cmd.add_option_group("Noise (preset, then --config, then these)");
-    n->add_option("--preset", opt.preset, "Sensor grade: tactical, consumer, industrial, navigation")->capture_default_str()
-        ->check(CLI::IsMember({"tactical", "consumer", "industrial", "navigation"}));
+    n->add_option("--preset", opt.preset, "Noise model: default (the issue-5 IMU), or a nav-sim grade (table below)")
+        ->capture_default_str()->check(CLI::IsMember(ohby::kf::noise_presets()));
     n->add_option("--config", opt.config, "JSON noise file, keys with units (see docs/kf-fuse.md)");
     n->add_option("--gyro-arw-dpsh", opt.gyro_arw_dpsh, "Gyro angle random walk [deg/sqrt(h)]")->check(CLI::NonNegativeNumber);
     n->add_option("--accel-vrw-mpsh", opt.accel_vrw_mpsh, "Accelerometer velocity random walk [m/s/sqrt(h)]")->check(CLI::NonNegativeNumber);
@@ -84,6 +85,7 @@ int main(int argc, char** argv) {
     o->add_option("--innovations", opt.innovations, "Write per-update diagnostics (innovation records, JSONL) here");
     o->add_option("--max-gap-s", opt.max_gap_s, "Largest gap between imu samples [s]")->capture_default_str()
         ->check(CLI::PositiveNumber);
+    cmd.footer(ohby::app::kf_fuse_presets_help() + "\n" + ohby::cli::exit_status_footer);
     return ohby::cli::run(cmd, argc, argv, [&] {
         auto report = ohby::cli::stderr_reporter("kf-fuse", common);
         return ohby::app::kf_fuse(opt, common, *report);

@@ -57,6 +57,12 @@ void apply_config(const std::string& path, kf::Noise& n, KfFuseOptions& o) {
         else if (k == "accel_bias_mg") n.init_accel_bias_std_mps2 = core::mg2mps2(num());
         else if (k == "gyro_scale_ppm") n.init_gyro_scale_std = num() * 1e-6;
         else if (k == "accel_scale_ppm") n.init_accel_scale_std = num() * 1e-6;
+        else if (k == "gyro_misalign_mrad") n.gyro_misalign_std_rad = num() * 1e-3;
+        else if (k == "gyro_scale_noise_ppm") n.gyro_scale_noise_std = num() * 1e-6;
+        else if (k == "gyro_rate_noise_corr_time_s") {
+            n.gyro_rate_noise_corr_s = num();
+            if (!(n.gyro_rate_noise_corr_s > 0.0)) throw core::ConfigError(path, "key \"gyro_rate_noise_corr_time_s\": must be > 0");
+        }
         else if (k == "init_pos_std_m") n.init_pos_std_m = num();
         else if (k == "init_vel_std_mps") n.init_vel_std_mps = num();
         else if (k == "init_level_std_deg") n.init_level_std_rad = deg2rad(num());
@@ -117,6 +123,13 @@ public:
         if (opt_.gyro_bias_dph) noise_.init_gyro_bias_std_radps = core::dph2radps(*opt_.gyro_bias_dph);
         if (opt_.accel_bias_mg) noise_.init_accel_bias_std_mps2 = core::mg2mps2(*opt_.accel_bias_mg);
         if (opt_.corr_time_s) noise_.gyro_bias_corr_s = noise_.accel_bias_corr_s = *opt_.corr_time_s;
+        report_.info(fmt::format(
+            "noise: preset {}{}, gyro ARW {:.6g} deg/sqrt(h), VRW {:.6g} m/s/sqrt(h), bias instability {:.6g} deg/h "
+            "(tau {:.6g} s) and {:.6g} mg (tau {:.6g} s), turn-on bias std {:.6g} deg/h and {:.6g} mg",
+            opt_.preset, opt_.config.empty() ? "" : " with " + opt_.config, noise_.gyro_arw_radpss / core::dpsh2radpss(1.0),
+            noise_.accel_vrw_mpsss / core::mpssh2mpsss(1.0), core::radps2dph(noise_.gyro_bias_std_radps),
+            noise_.gyro_bias_corr_s, core::mps22mg(noise_.accel_bias_std_mps2), noise_.accel_bias_corr_s,
+            core::radps2dph(noise_.init_gyro_bias_std_radps), core::mps22mg(noise_.init_accel_bias_std_mps2)));
         kfo_.variant = opt_.states == 9 ? kf::Variant::nav9 : opt_.states == 21 ? kf::Variant::scale21 : kf::Variant::bias15;
         if (opt_.states != 9 && opt_.states != 15 && opt_.states != 21) {
             throw core::UsageError(fmt::format("--states {}: expected 9, 15 or 21", opt_.states));
@@ -540,8 +553,37 @@ private:
             log(filter_->update_zupt(0.02));
             log(filter_->update_zaru(block_w, noise_.gyro_arw_radpss / std::sqrt(block_s)));
         } else if (opt_.nhc) {
-            log(filter_->update_nhc(0.1));
+            const kf::UpdateInfo i = filter_->update_nhc(0.1);
+            log(i);
+            check_ground_vehicle(i);
         }
+    }
+
+    /// --nhc is for ground vehicles: warns once when the motion clearly is not (docs/kf-fuse.md,
+    /// AIDS): a roll or pitch above 30 deg, or the constraint's NIS averaging above 25 (2 expected)
+    /// over 10 updates in a row.
+    void check_ground_vehicle(const kf::UpdateInfo& i) {
+        if (nhc_warned_) return;
+        const math::Euler e = math::quat_to_euler(filter_->ins().state().q_b_n);
+        const double limit = deg2rad(30.0);
+        std::string why;
+        if (std::abs(e.roll_rad) > limit || std::abs(e.pitch_rad) > limit) {
+            why = fmt::format("roll {:.1f} deg, pitch {:.1f} deg", rad2deg(e.roll_rad), rad2deg(e.pitch_rad));
+        }
+        nhc_nis_sum_ += i.nis;
+        if (++nhc_n_ == 10) {
+            const double mean = nhc_nis_sum_ / nhc_n_;
+            if (mean > 25.0 && why.empty()) {
+                why = fmt::format("the sideways and vertical body velocity violate the constraint (mean NIS {:.3g} "
+                                  "over 10 updates, 2 expected)", mean);
+            }
+            nhc_nis_sum_ = 0.0;
+            nhc_n_ = 0;
+        }
+        if (why.empty()) return;
+        nhc_warned_ = true;
+        report_.warn(fmt::format("--nhc: at t = {} s {}: the motion does not look like a ground vehicle's, for which "
+                                 "the non-holonomic constraint is meant", i.t_s, why));
     }
 
     void apply_fix(const kf::GpsFix& f, const Reported& rep) {
@@ -695,10 +737,33 @@ private:
     Eigen::Vector3d block_w_dt_ = Eigen::Vector3d::Zero();
     double block_s_ = 0.0;
     std::size_t imu_seen_ = 0;
+    bool nhc_warned_ = false;
+    double nhc_nis_sum_ = 0.0;
+    int nhc_n_ = 0;
     bool attitude_given_ = false, started_ = false, aligning_ = false, holding_ = false, yaw_known_ = true;
 };
 
 }  // namespace
+
+std::string kf_fuse_presets_help() {
+    std::string s = fmt::format(
+        "Noise presets (--preset; the grades are nav-sim's --imu-grade of the same name; then --config, then\n"
+        "the noise options override single values). GM: Gauss-Markov bias std with its correlation time;\n"
+        "turn-on: initial bias std; SF: scale-factor std (21 states); level, yaw: initial attitude std.\n"
+        "  {:<10} {:>7} {:>8} {:>8} {:>7} {:>6} {:>8} {:>7} {:>7} {:>6} {:>6}\n"
+        "  {:<10} {:>7} {:>8} {:>8} {:>7} {:>6} {:>8} {:>7} {:>7} {:>6} {:>6}\n",
+        "preset", "ARW", "VRW", "gyro GM", "acc GM", "tau", "turn-on", "turn-on", "SF", "level", "yaw",
+        "", "deg/rth", "m/s/rth", "deg/h", "mg", "s", "deg/h", "mg", "ppm", "deg", "deg");
+    for (const std::string& name : kf::noise_presets()) {
+        const kf::Noise n = kf::noise_preset(name);
+        s += fmt::format("  {:<10} {:>7.4g} {:>8.4g} {:>8.4g} {:>7.3g} {:>6.4g} {:>8.4g} {:>7.3g} {:>7.4g} {:>6.3g} {:>6.3g}\n",
+                         name, n.gyro_arw_radpss / core::dpsh2radpss(1.0), n.accel_vrw_mpsss / core::mpssh2mpsss(1.0),
+                         core::radps2dph(n.gyro_bias_std_radps), core::mps22mg(n.accel_bias_std_mps2), n.gyro_bias_corr_s,
+                         core::radps2dph(n.init_gyro_bias_std_radps), core::mps22mg(n.init_accel_bias_std_mps2),
+                         n.init_gyro_scale_std * 1e6, rad2deg(n.init_level_std_rad), rad2deg(n.init_yaw_std_rad));
+    }
+    return s;
+}
 
 int kf_fuse(KfFuseOptions opt, const cli::Common& common, core::Reporter& report) {
     KfFuse run(std::move(opt), common, report);

@@ -124,18 +124,20 @@ void check_noise(const Noise& n) {
     const double stds[] = {n.gyro_arw_radpss, n.accel_vrw_mpsss, n.gyro_bias_std_radps, n.accel_bias_std_mps2,
                            n.gyro_scale_std, n.accel_scale_std, n.init_pos_std_m, n.init_vel_std_mps,
                            n.init_level_std_rad, n.init_yaw_std_rad, n.init_gyro_bias_std_radps,
-                           n.init_accel_bias_std_mps2, n.init_gyro_scale_std, n.init_accel_scale_std};
+                           n.init_accel_bias_std_mps2, n.init_gyro_scale_std, n.init_accel_scale_std,
+                           n.gyro_misalign_std_rad, n.gyro_scale_noise_std};
     const char* names[] = {"gyro ARW", "accel VRW", "gyro bias instability", "accel bias instability",
                            "gyro scale-factor std", "accel scale-factor std", "initial position std",
                            "initial velocity std", "initial roll/pitch std", "initial yaw std",
                            "initial gyro bias std", "initial accel bias std", "initial gyro scale std",
-                           "initial accel scale std"};
+                           "initial accel scale std", "gyro misalignment std", "gyro scale-factor noise std"};
     for (std::size_t i = 0; i < std::size(stds); ++i) {
         if (!(stds[i] >= 0.0) || !std::isfinite(stds[i])) {
             throw core::UsageError(say("{} {} is not a finite number >= 0", names[i], stds[i]));
         }
     }
-    const double taus[] = {n.gyro_bias_corr_s, n.accel_bias_corr_s, n.gyro_scale_corr_s, n.accel_scale_corr_s};
+    const double taus[] = {n.gyro_bias_corr_s, n.accel_bias_corr_s, n.gyro_scale_corr_s, n.accel_scale_corr_s,
+                           n.gyro_rate_noise_corr_s};
     for (double t : taus) {
         if (!(t > 0.0) || !std::isfinite(t)) throw core::UsageError(say("correlation time {} s is not > 0", t));
     }
@@ -173,6 +175,7 @@ public:
             floor_.template segment<3>(idx::sg_b).setConstant(sq(1e-8));
             floor_.template segment<3>(idx::sa_b).setConstant(sq(1e-8));
         }
+        rate_noise_ = n.gyro_misalign_std_rad > 0.0 || (!has_scale && n.gyro_scale_noise_std > 0.0);
         reset_accumulators();
     }
 
@@ -207,6 +210,7 @@ public:
         ins_.update(raw);
         const double dt = raw.dt_s;
         acc_fn_dt_ += ins_.f_ib_n() * dt;
+        if (rate_noise_) accumulate_rate_noise(dt);
         if constexpr (has_bias) {
             const Matrix3d C = ins_.state().q_b_n.toRotationMatrix();
             acc_C_dt_ += C * dt;
@@ -377,7 +381,23 @@ private:
 
     static double sq(double v) { return v * v; }
 
+    /// Unmodelled gyro scale-factor (without scale-factor states) and cross-coupling errors,
+    /// dw = M w_ib_b with M constant, as rate-proportional attitude noise: per body axis i the
+    /// rate error variance sigma_s^2 w_i^2 + sigma_m^2 (|w|^2 - w_i^2), taken as white noise of
+    /// PSD 2 var tau_c (a first-order Gauss-Markov rate error of correlation time tau_c seen over
+    /// times longer than tau_c; tau_c about a turn's length, so the variance after a turn is close
+    /// to the constant error's, sigma^2 (turn angle)^2). Resolved in n: C_b_n diag(var) C_b_n^T.
+    void accumulate_rate_noise(double dt) {
+        const Vector3d w = ins_.w_ib_b();
+        const Vector3d w2 = w.cwiseAbs2();
+        const double s2 = has_scale ? 0.0 : sq(n_.gyro_scale_noise_std), m2 = sq(n_.gyro_misalign_std_rad);
+        const Vector3d var = s2 * w2 + m2 * (Vector3d::Constant(w2.sum()) - w2);
+        const Matrix3d C = ins_.state().q_b_n.toRotationMatrix();
+        acc_Qw_ += C * (var * (2.0 * n_.gyro_rate_noise_corr_s * dt)).asDiagonal() * C.transpose();
+    }
+
     void reset_accumulators() {
+        acc_Qw_.setZero();
         acc_dt_ = 0.0;
         acc_n_ = 0;
         acc_fn_dt_.setZero();
@@ -463,10 +483,12 @@ private:
         const VecN q_half = qc_ * (0.5 * T);
         MatN Pq = P_;
         Pq.diagonal() += q_half;
+        if (rate_noise_) Pq.template block<3, 3>(idx::dphi_n, idx::dphi_n) += 0.5 * acc_Qw_;
         MatN tmp;
         tmp.noalias() = Phi * Pq;
         P_.noalias() = tmp * Phi.transpose();
         P_.diagonal() += q_half;
+        if (rate_noise_) P_.template block<3, 3>(idx::dphi_n, idx::dphi_n) += 0.5 * acc_Qw_;
         P_ = 0.5 * (P_ + P_.transpose()).eval();
         if (!o_.closed_loop) x_ = (Phi * x_).eval();
         ++counts_.propagations;
@@ -618,6 +640,8 @@ private:
     int acc_n_ = 0;
     Vector3d acc_fn_dt_;
     Matrix3d acc_C_dt_, acc_Cw_dt_, acc_Cf_dt_;
+    Matrix3d acc_Qw_;          // rate-proportional attitude noise gathered since the last propagation [rad^2, n]
+    bool rate_noise_ = false;  // any (Noise::gyro_misalign_std_rad, gyro_scale_noise_std)
     Counts counts_;
     int rejects_in_row_ = 0;
     std::vector<Epoch> epochs_;
@@ -685,57 +709,74 @@ bool StillDetector::add(const Eigen::Vector3d& w_ib_b, const Eigen::Vector3d& f_
     return still_s_ >= window_s_;
 }
 
-Noise noise_preset(const std::string& name) {
-    Noise n;  // defaults: the tactical grade of issue 5
-    if (name == "tactical") return n;
-    if (name == "consumer") {
-        n.gyro_arw_radpss = core::dpsh2radpss(1.0);
-        n.accel_vrw_mpsss = core::mpssh2mpsss(0.3);
-        n.gyro_bias_std_radps = core::dph2radps(30.0);
-        n.gyro_bias_corr_s = 300.0;
-        n.accel_bias_std_mps2 = core::mg2mps2(1.0);
-        n.accel_bias_corr_s = 300.0;
-        n.init_gyro_bias_std_radps = core::dph2radps(1000.0);
-        n.init_accel_bias_std_mps2 = core::mg2mps2(50.0);
-        n.init_gyro_scale_std = 1e-2;
-        n.init_accel_scale_std = 1e-2;
-        n.init_level_std_rad = core::deg2rad(2.0);
-        n.init_yaw_std_rad = core::deg2rad(20.0);
-        return n;
-    }
-    if (name == "industrial") {
-        n.gyro_arw_radpss = core::dpsh2radpss(0.5);
-        n.accel_vrw_mpsss = core::mpssh2mpsss(0.1);
-        n.gyro_bias_std_radps = core::dph2radps(10.0);
-        n.gyro_bias_corr_s = 1000.0;
-        n.accel_bias_std_mps2 = core::mg2mps2(0.3);
-        n.accel_bias_corr_s = 1000.0;
-        n.init_gyro_bias_std_radps = core::dph2radps(200.0);
-        n.init_accel_bias_std_mps2 = core::mg2mps2(10.0);
-        n.init_gyro_scale_std = 3e-3;
-        n.init_accel_scale_std = 3e-3;
-        n.init_level_std_rad = core::deg2rad(1.0);
-        n.init_yaw_std_rad = core::deg2rad(10.0);
-        return n;
-    }
-    if (name == "navigation") {
-        n.gyro_arw_radpss = core::dpsh2radpss(0.002);
-        n.accel_vrw_mpsss = core::mpssh2mpsss(0.002);
-        n.gyro_bias_std_radps = core::dph2radps(0.003);
-        n.accel_bias_std_mps2 = core::ug2mps2(10.0);
-        n.init_gyro_bias_std_radps = core::dph2radps(0.01);
-        n.init_accel_bias_std_mps2 = core::ug2mps2(50.0);
-        n.init_gyro_scale_std = 1e-5;
-        n.init_accel_scale_std = 1e-5;
-        n.gyro_scale_std = 1e-6;
-        n.accel_scale_std = 1e-6;
-        n.init_level_std_rad = core::deg2rad(0.05);
-        n.init_yaw_std_rad = core::deg2rad(0.1);
-        return n;
-    }
-    throw core::UsageError(say("unknown noise preset \"{}\" (tactical, consumer, industrial, navigation)", name));
+namespace {
+
+/// The parameters of one nav-sim IMU grade the filter's noise model uses (lib/src/sim/sensors.cpp,
+/// docs/nav-sim.md; a unit test keeps the two tables equal).
+struct Grade {
+    const char* name;
+    double gyro_bias_std_radps, gyro_instability_radps, gyro_corr_s, gyro_arw_radpss, gyro_scale_std;
+    double accel_bias_std_mps2, accel_instability_mps2, accel_corr_s, accel_vrw_mpsss, accel_scale_std;
+    double gyro_misalign_std_rad;
+};
+
+const Grade grades[] = {
+    {"perfect", 0, 0, 3600, 0, 0, 0, 0, 3600, 0, 0, 0},
+    {"consumer", core::dph2radps(360.0), core::dph2radps(20.0), 300.0, core::dpsh2radpss(0.3), 1e-2,  //
+     core::mg2mps2(10.0), core::mg2mps2(0.1), 300.0, core::mpssh2mpsss(0.235), 1e-2, 10e-3},
+    {"industrial", core::dph2radps(25.0), core::dph2radps(8.0), 1000.0, core::dpsh2radpss(0.48), 1e-3,  //
+     core::mg2mps2(2.0), core::ug2mps2(13.0), 1000.0, core::mpssh2mpsss(0.037), 1e-3, 1.5e-3},
+    {"tactical", core::dph2radps(1.0), core::dph2radps(0.3), 3600.0, core::dpsh2radpss(0.125), 150e-6,  //
+     core::mg2mps2(1.0), core::ug2mps2(100.0), 3600.0, core::mpssh2mpsss(0.0198), 300e-6, 0.5e-3},
+    {"navigation", core::dph2radps(0.01), core::dph2radps(0.003), 3600.0, core::dpsh2radpss(0.002), 5e-6,  //
+     core::ug2mps2(30.0), core::ug2mps2(10.0), 3600.0, core::mpssh2mpsss(0.003), 100e-6, 0.02e-3},
+};
+
+/// The filter's model of a grade: the same random walks and Gauss-Markov processes (std and
+/// correlation time), a turn-on bias std combining the grade's constant bias with the Gauss-Markov
+/// part's steady state (nav-sim starts it there), scale-factor stds as the grade's (a constant
+/// error: the Gauss-Markov variance starts and stays at its steady state). Initial attitude: what
+/// levelling on biased accelerometers leaves, dtheta = b_a / g (at least 0.05 deg), and what
+/// gyrocompassing with biased gyros leaves at 45 deg latitude, dpsi = b_g / (omega_ie cos L)
+/// (both Groves (2013) section 5.6.1), kept within 0.1 to 5 deg (kf-fuse does not use a worse
+/// gyrocompass: the yaw is then given, or taken from the GPS course).
+Noise from_grade(const Grade& g) {
+    Noise n;
+    n.gyro_arw_radpss = g.gyro_arw_radpss;
+    n.accel_vrw_mpsss = g.accel_vrw_mpsss;
+    n.gyro_bias_std_radps = g.gyro_instability_radps;
+    n.gyro_bias_corr_s = g.gyro_corr_s;
+    n.accel_bias_std_mps2 = g.accel_instability_mps2;
+    n.accel_bias_corr_s = g.accel_corr_s;
+    n.init_gyro_bias_std_radps = std::hypot(g.gyro_bias_std_radps, g.gyro_instability_radps);
+    n.init_accel_bias_std_mps2 = std::hypot(g.accel_bias_std_mps2, g.accel_instability_mps2);
+    n.gyro_scale_std = n.init_gyro_scale_std = g.gyro_scale_std;
+    n.accel_scale_std = n.init_accel_scale_std = g.accel_scale_std;
+    n.gyro_scale_corr_s = n.accel_scale_corr_s = 3600.0;
+    n.gyro_misalign_std_rad = g.gyro_misalign_std_rad;
+    n.gyro_scale_noise_std = g.gyro_scale_std;
+    n.init_level_std_rad = std::max(std::atan(n.init_accel_bias_std_mps2 / core::g0_mps2), core::deg2rad(0.05));
+    const double gyrocompass_rad = n.init_gyro_bias_std_radps / (geo::wgs84::omega_ie_radps * std::cos(core::deg2rad(45.0)));
+    n.init_yaw_std_rad = std::clamp(gyrocompass_rad, core::deg2rad(0.1), core::deg2rad(5.0));
+    return n;
 }
 
-std::vector<std::string> noise_presets() { return {"tactical", "consumer", "industrial", "navigation"}; }
+}  // namespace
+
+Noise noise_preset(const std::string& name) {
+    if (name == "default") return Noise{};
+    for (const Grade& g : grades) {
+        if (name == g.name) return from_grade(g);
+    }
+    std::string names;
+    for (const std::string& s : noise_presets()) names += (names.empty() ? "" : ", ") + s;
+    throw core::UsageError(say("unknown noise preset \"{}\" ({})", name, names));
+}
+
+std::vector<std::string> noise_presets() {
+    std::vector<std::string> out{"default"};
+    for (const Grade& g : grades) out.push_back(g.name);
+    return out;
+}
 
 }  // namespace ohby::kf

@@ -2,6 +2,7 @@
 // tests' own (constant + Gauss-Markov biases, white noise), and a filter run scored against truth.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -134,6 +135,7 @@ struct Score {
     std::vector<double> after_outage_m;  // per outage, max horizontal error 10 s to 20 s after its end
     std::vector<std::string> outage_notes;  // per outage: errors and stds at its start and end
     double yaw_rms_after100_deg = 0;
+    std::vector<std::array<double, 3>> yaw_err;  // per evaluation epoch: t [s], yaw error and its std [deg]
     Eigen::Vector3d bg_err_end_dph = Eigen::Vector3d::Zero();  // estimated - true at the end [deg/h]
     Eigen::Vector3d ba_err_end_mg = Eigen::Vector3d::Zero();
     double pos_within3 = 0, att_within3 = 0;  // share of axis-epochs within 3 sigma
@@ -153,6 +155,7 @@ struct RunSpec {
     std::size_t corrupt_fix = static_cast<std::size_t>(-1);  // index of a fix moved by corrupt_m north
     double corrupt_m = 0;
     std::vector<kf::UpdateInfo>* infos = nullptr;
+    bool no_gps_vel = false;  // position updates only
 };
 
 /// Runs the filter over the data, updating at each fix time (fixes lie on the IMU grid), and scores it.
@@ -184,6 +187,7 @@ inline Score run(const Data& d, RunSpec spec) {
         if (g < d.gps.size() && std::abs(d.gps[g].t_s - t) < 1e-9) {
             kf::GpsFix f = d.gps[g];
             if (g == spec.corrupt_fix) f.llh.lat_rad += spec.corrupt_m / geo::meridian_radius_m(f.llh.lat_rad);
+            if (spec.no_gps_vel) f.v_ea_n.reset();
             const geo::Llh before = filter->solution().nav.llh;
             auto infos = filter->update_gps(f);
             if (spec.infos) spec.infos->insert(spec.infos->end(), infos.begin(), infos.end());
@@ -217,6 +221,10 @@ inline Score run(const Data& d, RunSpec spec) {
             for (int i = 0; i < 3; ++i) {
                 att_in += std::abs(phi[i]) <= 3 * so.phi_std_n[i];
                 ++att_n;
+            }
+            {
+                const double dy = math::wrap_pi(math::quat_to_euler(so.nav.q_b_n).yaw_rad - math::quat_to_euler(tr.q_b_n).yaw_rad);
+                sc.yaw_err.push_back({t, core::rad2deg(dy), core::rad2deg(so.euler_std.z())});
             }
             if (t > 100.0) {
                 const double dy = math::wrap_pi(math::quat_to_euler(so.nav.q_b_n).yaw_rad - math::quat_to_euler(tr.q_b_n).yaw_rad);

@@ -33,7 +33,7 @@ kftest::RunSpec issue5_spec() {
     kftest::RunSpec spec;
     spec.att_err_deg = Eigen::Vector3d(0.1, -0.1, 1.0);
     spec.outages = {{200.0, 230.0}, {330.0, 360.0}};
-    spec.noise = kf::noise_preset("tactical");
+    spec.noise = kf::noise_preset("default");
     return spec;
 }
 

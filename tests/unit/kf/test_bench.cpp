@@ -19,7 +19,7 @@ TEST_CASE("bench: 15-state filter, 200 Hz IMU, 1 Hz GPS, 10 Hz output epochs", "
     for (int every : {1, 10}) {
         kf::Options o;
         o.propagate_every = every;
-        auto f = kf::make_filter(o, kf::noise_preset("tactical"));
+        auto f = kf::make_filter(o, kf::noise_preset("default"));
         const auto t0 = std::chrono::steady_clock::now();
         ins::NavState s0;
         s0.llh = d.truth[0].llh;

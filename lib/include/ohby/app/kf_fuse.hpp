@@ -23,7 +23,7 @@ struct KfFuseOptions {
     bool no_gps_vel = false;              ///< ignore gps velocity
     std::vector<std::string> gps_outages; ///< "START:END" in the stream's time base [s]: fixes inside are not used
     // Noise: preset, then the config file, then these options (NaN = not given).
-    std::string preset = "tactical";
+    std::string preset = "default";       ///< kf::noise_presets()
     std::string config;                   ///< JSON file, keys with units (docs/kf-fuse.md)
     std::optional<double> gyro_arw_dpsh, accel_vrw_mpsh, gyro_bias_instability_dph, accel_bias_instability_mg;
     std::optional<double> gyro_bias_dph, accel_bias_mg, corr_time_s;  ///< initial (turn-on) bias std, GM time
@@ -51,6 +51,9 @@ struct KfFuseOptions {
     std::string innovations;              ///< per-update diagnostics file
     double max_gap_s = 0.1;               ///< largest gap between imu samples [s]
 };
+
+/// The --help table of the noise presets, with units (from kf::noise_preset, so it cannot drift).
+std::string kf_fuse_presets_help();
 
 /// Runs kf-fuse; returns the exit status (0, or 1 when records were skipped).
 int kf_fuse(KfFuseOptions opt, const cli::Common& common, core::Reporter& report);

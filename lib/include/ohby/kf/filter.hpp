@@ -60,6 +60,11 @@ struct Noise {
     double gyro_scale_corr_s = 3600.0;              ///< [s]
     double accel_scale_std = 1e-4;                  ///< [-]
     double accel_scale_corr_s = 3600.0;             ///< [s]
+    /// Gyro errors with no state, dw = M w_ib_b with M constant (Groves (2013) eq. 4.16), as
+    /// rate-proportional attitude noise (filter.cpp, accumulate_rate_noise); 0 = none.
+    double gyro_misalign_std_rad = 0.0;             ///< cross-coupling (misalignment) std [rad]
+    double gyro_scale_noise_std = 0.0;              ///< scale-factor std, used without scale-factor states [-]
+    double gyro_rate_noise_corr_s = 10.0;           ///< correlation time of that rate error, about a turn [s]
     // Initial uncertainty.
     double init_pos_std_m = 5.0;                    ///< per axis [m]
     double init_vel_std_mps = 0.5;                  ///< per axis [m/s]
@@ -71,11 +76,16 @@ struct Noise {
     double init_accel_scale_std = 1e-3;             ///< [-]
 };
 
-/// The noise presets: "tactical" (the issue-5 IMU: ARW 0.25 deg/sqrt(h), biases ~20 deg/h and
-/// 2 mg, 3.5 deg/h instability), "consumer", "industrial", "navigation". Throws core::UsageError
-/// listing the names for another.
+/// The noise presets. "default" is Noise{} as declared above (the IMU of the issue-5 flight: ARW
+/// 0.25 deg/sqrt(h), Gauss-Markov gyro bias 3.5 deg/h, 30 deg/h and 3 mg turn-on bias std).
+/// "perfect", "consumer", "industrial", "tactical", "navigation" match nav-sim's --imu-grade of
+/// the same name (docs/nav-sim.md, IMU GRADES): its ARW, VRW, bias instability and correlation
+/// time, a turn-on bias std of sqrt(bias std^2 + instability^2), its scale-factor std, and initial
+/// attitude stds from what levelling and gyrocompassing with those biases leave (docs/kf-fuse.md).
+/// Misalignment (cross-coupling) errors have no state. Throws core::UsageError listing the names
+/// for another.
 Noise noise_preset(const std::string& name);
-/// Names of the presets, in the order above.
+/// Names of the presets, "default" first, then the grades in nav-sim's order.
 std::vector<std::string> noise_presets();
 
 /// Filter options.
