@@ -3,6 +3,7 @@
 
   check.py upload MISSION LOG      the items node-mavlink's vehicle stored equal MISSION under the
                                    documented task mapping (docs/mission-upload.md), fence included
+  check.py rally MISSION LOG       the vehicle's RALLY items are MISSION's rally records (NAV_RALLY_POINT)
   check.py download SERVED OUT     ohby's download of the served items equals them
   check.py commands LOG CMD[:P1]... the vehicle received these COMMAND_LONGs, in this order
 """
@@ -84,6 +85,21 @@ def upload(mission, log):
     print(f"ok upload: {len(items)} mission items and {len(fence)} fence items as node-mavlink decoded them")
 
 
+def rally(mission, log):
+    pts = sorted(records(mission, "rally"), key=lambda r: r["seq"])
+    if not pts:
+        fail("the mission has no rally points: nothing tested")
+    items = last_upload(log, 2)
+    if len(items) != len(pts):
+        fail(f"vehicle stored {len(items)} rally items, mission has {len(pts)} rally points")
+    for i, (it, r) in enumerate(zip(items, pts)):
+        frame = 0 if r.get("alt_ref") == "amsl" else 3
+        if (it["seq"] != i or it["command"] != 5100 or it["frame"] != frame or it["x"] != round(r["lat_deg"] * 1e7)
+                or it["y"] != round(r["lon_deg"] * 1e7) or abs(it["z"] - r["alt_m"]) > 1e-4):
+            fail(f"rally item {i}: vehicle has {it}, expected rally point {r}")
+    print(f"ok rally: {len(items)} NAV_RALLY_POINT items as node-mavlink decoded them")
+
+
 def download(served, out):
     items = json.load(open(served))
     wps = sorted((w for w in records(out, "waypoint") if w["seq"] > 0), key=lambda w: w["seq"])
@@ -118,4 +134,4 @@ def commands(log, *want):
 
 
 if __name__ == "__main__":
-    {"upload": upload, "download": download, "commands": commands}[sys.argv[1]](*sys.argv[2:])
+    {"upload": upload, "rally": rally, "download": download, "commands": commands}[sys.argv[1]](*sys.argv[2:])

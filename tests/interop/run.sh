@@ -23,14 +23,21 @@ start_vehicle() {
 }
 mu() { timeout 30 "$tools/mission-upload" --link "udp:127.0.0.1:$PORT" "$@"; }
 start_vehicle vehicle --serve "$here/served.json"
-mission=$here/../cli/mission-upload/square.jsonl
+# the CLI cases' square mission, with two rally points (one relative to home, one AMSL)
+mission=$tmp/square-rally.jsonl
+{ cat "$here/../cli/mission-upload/square.jsonl"
+  echo '{"type":"rally","seq":0,"lat_deg":45.0004,"lon_deg":10.0008,"alt_m":30,"name":"east"}'
+  echo '{"type":"rally","seq":1,"lat_deg":44.9995,"lon_deg":9.9995,"alt_m":140,"alt_ref":"amsl"}'; } > "$mission"
 
 # 1. ohby downloads the mission node-mavlink serves.
 mu download > served.jsonl
 python3 "$here/check.py" download "$here/served.json" served.jsonl
-# 2. start: upload (mission + fence), ohby's own verification by download, MISSION_START.
+# 2. start: upload (mission + fence + rally), ohby's own verification by download, MISSION_START.
 mu start -i "$mission" --save sent.jsonl
 python3 "$here/check.py" upload "$mission" vehicle.log
+python3 "$here/check.py" rally "$mission" vehicle.log
+mu download --mission-type rally > rally.jsonl
+[ "$(grep -c '"type":"rally"' rally.jsonl)" = 2 ] || { echo "FAIL rally download from node-mavlink: $(cat rally.jsonl)" >&2; exit 1; }
 # 3. stop (pause, then download: the remaining way-points), continue, cancel with RTL.
 mu stop > remaining.jsonl
 grep -q '"type":"waypoint"' remaining.jsonl
@@ -55,4 +62,4 @@ set -e
 [ $status -eq 69 ] || { echo "FAIL wrong signing key: exit $status, expected 69" >&2; cat wrong.err >&2; exit 1; }
 grep -q '"event":"rejected","reason":"bad signature"' signed.log || { echo "FAIL vehicle did not see a bad signature" >&2; exit 1; }
 echo "ok signing: signed upload accepted both ways; a wrong key is refused (69)"
-echo "ok interop: download, start, stop, continue, cancel --rtl, signing against node-mavlink"
+echo "ok interop: download, start (mission, fence, rally), stop, continue, cancel --rtl, signing against node-mavlink"

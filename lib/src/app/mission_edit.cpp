@@ -242,6 +242,21 @@ rec::Nofly nofly_of(const mission::Document& d, const AreaArgs& a) {
     return z;
 }
 
+/// A rally point from rally add: position (typed or metres from home) and altitude required.
+rec::Rally rally_of(const mission::Document& d, const MissionEditOptions& o) {
+    const auto p = position(d, o.wp.lat_deg, o.wp.lon_deg, o.wp.ne_m, "rally add");
+    if (!p) throw core::UsageError("rally add: give the position (--lat-deg --lon-deg, or --ne-m N E)");
+    if (!o.wp.alt_m) throw core::UsageError("rally add: give the altitude (--alt-m)");
+    if (o.wp.alt_ref) check_alt_ref(*o.wp.alt_ref);
+    rec::Rally r;
+    r.lat_rad = p->lat_rad;
+    r.lon_rad = p->lon_rad;
+    r.alt_m = *o.wp.alt_m;
+    r.alt_ref = o.wp.alt_ref;
+    if (o.rally_name && !o.rally_name->empty()) r.name = o.rally_name;
+    return r;
+}
+
 /// A temporary file that is removed when it goes out of scope.
 struct TempFile {
     std::string path;
@@ -302,6 +317,7 @@ std::string list_text(const mission::Document& d, const std::string& format) {
         h.producer = fmt::format("mission-edit {}", OHBY_VERSION);
         std::string s = io::to_json(h) + "\n";
         for (const auto& w : d.waypoints) s += io::to_json(w) + "\n";
+        for (const auto& r : d.rallies) s += io::to_json(r) + "\n";
         return s;
     }
     if (format == "csv") {
@@ -317,6 +333,13 @@ std::string list_text(const mission::Document& d, const std::string& format) {
     for (const auto& w : d.waypoints) {
         s += fmt::format("{:>4}  {:>12.7f}  {:>13.7f}  {:>9.2f}  {}\n", w.seq, rad_to_deg(w.lat_rad), rad_to_deg(w.lon_rad), w.alt_m,
                          w.task.value_or("none"));
+    }
+    if (!d.rallies.empty()) {
+        s += fmt::format("\nRally points\n{:>4}  {:>12}  {:>13}  {:>9}  {}\n", "ID", "Latitude", "Longitude", "Altitude", "Name");
+        for (const auto& r : d.rallies) {
+            s += fmt::format("{:>4}  {:>12.7f}  {:>13.7f}  {:>9.2f}{}\n", r.seq, rad_to_deg(r.lat_rad), rad_to_deg(r.lon_rad),
+                             r.alt_m, r.name ? "  " + *r.name : std::string());
+        }
     }
     return s;
 }
@@ -342,7 +365,7 @@ int mission_edit(const MissionEditOptions& opt, const cli::Common& common, core:
         d = parse_mission_stream(read_fd(0, "stdin"), "stdin", &other);
     }
 
-    if (!creates && !d.mission && d.waypoints.empty() && d.obstacles.empty() && d.noflies.empty()) {
+    if (!creates && !d.mission && d.waypoints.empty() && d.obstacles.empty() && d.noflies.empty() && d.rallies.empty()) {
         throw core::DataError(opt.in_place.empty() ? "stdin" : opt.in_place,
                               "no mission in the input (start one with new or import)");
     }
@@ -381,6 +404,10 @@ int mission_edit(const MissionEditOptions& opt, const cli::Common& common, core:
         d.noflies.push_back(nofly_of(d, opt.area));
     } else if (cmd == "nofly-remove") {
         mission::remove_nofly(d, opt.key);
+    } else if (cmd == "rally-add") {
+        mission::add_rally(d, rally_of(d, opt));
+    } else if (cmd == "rally-remove") {
+        mission::remove_rally(d, opt.index);
     } else if (cmd == "search-area") {
         const auto poly = polygon_of(d, opt.area, "search-area");
         if (poly.empty()) throw core::UsageError("search-area: give the area (--polygon-deg or --polygon-ne-m)");

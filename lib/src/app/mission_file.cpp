@@ -177,6 +177,7 @@ std::string mission_stream(const mission::Document& d, const std::vector<std::st
     for (const auto& w : d.waypoints) s += io::to_json(w) + "\n";
     for (const auto& o : d.obstacles) s += io::to_json(o) + "\n";
     for (const auto& z : d.noflies) s += io::to_json(z) + "\n";
+    for (const auto& r : d.rallies) s += io::to_json(r) + "\n";
     for (const auto& l : other) s += l + "\n";
     return s;
 }
@@ -208,6 +209,12 @@ mission::Document parse_mission_stream(std::string_view text, const std::string&
             d.obstacles.push_back(*o);
         } else if (auto* z = std::get_if<rec::Nofly>(&r)) {
             d.noflies.push_back(*z);
+        } else if (auto* p = std::get_if<rec::Rally>(&r)) {
+            if (p->seq != static_cast<std::int64_t>(d.rallies.size())) {
+                throw core::DataError(where, fmt::format("field \"seq\": expected {}, got {} (rally points run 0, 1, 2, ... in order)",
+                                                         d.rallies.size(), p->seq));
+            }
+            d.rallies.push_back(*p);
         } else if (other) {
             other->emplace_back(line);
         }

@@ -14,6 +14,8 @@
 #include "ohby/link/connection.hpp"
 #include "ohby/link/mission_client.hpp"
 #include "ohby/link/signing.hpp"
+#include "ohby/mission/formats.hpp"
+#include "ohby/mission/mavlink.hpp"
 
 namespace ohby::app {
 
@@ -30,14 +32,18 @@ namespace {
 std::int32_t e7(double rad) { return static_cast<std::int32_t>(std::lround(rad2deg(rad) * 1e7)); }
 double from_e7(std::int32_t v) { return deg2rad(v / 1e7); }
 
-MissionItemInt position_item(MavCmd cmd, MavFrame frame, double lat_rad, double lon_rad, double alt_m) {
+/// A MISSION_ITEM_INT from the mission library's item (degrees to 1e-7 deg integers).
+MissionItemInt item_int(const mission::MavItem& m) {
     MissionItemInt it;
-    it.command = cmd;
-    it.frame = frame;
-    it.x = e7(lat_rad);
-    it.y = e7(lon_rad);
-    it.z = static_cast<float>(alt_m);
-    it.param4 = std::nanf("");  // yaw: unchanged
+    it.command = static_cast<MavCmd>(m.command);
+    it.frame = static_cast<MavFrame>(m.frame);
+    it.param1 = static_cast<float>(m.p[0]);
+    it.param2 = static_cast<float>(m.p[1]);
+    it.param3 = static_cast<float>(m.p[2]);
+    it.param4 = static_cast<float>(m.p[3]);
+    it.x = static_cast<std::int32_t>(std::lround(m.lat_deg * 1e7));
+    it.y = static_cast<std::int32_t>(std::lround(m.lon_deg * 1e7));
+    it.z = static_cast<float>(m.alt_m);
     it.autocontinue = 1;
     return it;
 }
@@ -70,6 +76,8 @@ MissionPlan read_plan(const std::string& path, const cli::Common& common, core::
             plan.waypoints.push_back(*w);
         } else if (auto* z = std::get_if<rec::Nofly>(&r)) {
             plan.nofly.push_back(*z);
+        } else if (auto* p = std::get_if<rec::Rally>(&r)) {
+            plan.rally.push_back(*p);
         }
         if (!save.empty()) all.push_back(r);
     }
@@ -79,6 +87,10 @@ MissionPlan read_plan(const std::string& path, const cli::Common& common, core::
         if (plan.waypoints[i].seq == plan.waypoints[i - 1].seq)
             throw core::DataError(path, fmt::format("way-point seq {} appears twice", plan.waypoints[i].seq));
     if (plan.waypoints.empty()) throw core::DataError(path, "no waypoint records");
+    std::stable_sort(plan.rally.begin(), plan.rally.end(), [](const rec::Rally& a, const rec::Rally& b) { return a.seq < b.seq; });
+    for (std::size_t i = 1; i < plan.rally.size(); ++i)
+        if (plan.rally[i].seq == plan.rally[i - 1].seq)
+            throw core::DataError(path, fmt::format("rally seq {} appears twice", plan.rally[i].seq));
     if (!save.empty()) {  // saved before the link is touched, so it survives a failed upload
         cli::Common c = common;
         c.output = save;
@@ -147,11 +159,13 @@ public:
 
     int start() {
         auto plan = read_plan(common_.input, common_, report_, opt_.save);
-        const auto items = mission_items(plan, opt_.home_at_0, report_);
+        const auto items = mission_items(plan, opt_.home_at_0);
         const auto fence = opt_.no_fence ? std::vector<MissionItemInt>{} : fence_items(plan);
+        const auto rally = rally_items(plan);
         if (items.empty()) throw core::DataError(common_.input, "no way-point to fly (only home)");
         connect();
         if (!fence.empty()) upload_verified(fence, MissionType::fence);
+        if (!rally.empty()) upload_verified(rally, MissionType::rally);
         upload_verified(items, MissionType::mission);
         const std::uint16_t first = opt_.home_at_0 ? 1 : 0;
         client_->start_mission(first, static_cast<std::uint16_t>(items.size() - 1));
@@ -183,7 +197,7 @@ public:
         connect();
         if (opt_.input_given) {
             auto plan = read_plan(common_.input, common_, report_, opt_.save);
-            const auto items = mission_items(plan, opt_.home_at_0, report_);
+            const auto items = mission_items(plan, opt_.home_at_0);
             const auto on_vehicle = client_->download(MissionType::mission);
             if (link::same_items(items, on_vehicle)) {
                 report_.info("same mission as on the vehicle: continue signal only");
@@ -230,6 +244,12 @@ public:
             }
             home.seq = 0;
             write_mission(home, waypoints_from_items(items, first, 1, home));
+            return 0;
+        }
+        if (type == MissionType::rally) {  // rally records, as mission-edit writes them
+            auto out = open_output(common_, "mission-upload", "rally");
+            for (const auto& r : rally_from_items(items)) out.writer->write(r);
+            out.writer->finish();
             return 0;
         }
         auto out = open_output(common_, "mission-upload", "mission_item");
@@ -331,56 +351,26 @@ private:
 
 }  // namespace
 
-std::vector<MissionItemInt> mission_items(const MissionPlan& plan, bool home_at_0, core::Reporter& report) {
+std::vector<MissionItemInt> mission_items(const MissionPlan& plan, bool home_at_0) {
     std::vector<MissionItemInt> items;
+    if (plan.waypoints.empty()) return items;
     for (const auto& w : plan.waypoints) {
-        const std::string where = fmt::format("way-point {}", w.seq);
-        if (w.seq < 0) throw core::DataError(where, "negative seq");
-        if (w.seq == 0 && !home_at_0) continue;  // home: the vehicle knows its own
-        const std::string ref = w.alt_ref.value_or("home");
-        MavFrame frame;
-        if (ref == "home") frame = MavFrame::global_relative_alt;
-        else if (ref == "amsl") frame = MavFrame::global;
-        else throw core::DataError(where, fmt::format("alt_ref \"{}\" has no MAVLink frame (use home or amsl)", ref));
-        const std::string task = w.seq == 0 ? "none" : w.task.value_or("none");
-        MissionItemInt it;
-        if (task == "none") {
-            it = position_item(MavCmd::nav_waypoint, frame, w.lat_rad, w.lon_rad, w.alt_m);
-            it.param1 = static_cast<float>(w.hold_s.value_or(0.0));
-            it.param2 = static_cast<float>(w.radius_m.value_or(0.0));
-        } else if (task == "hover") {
-            it = position_item(MavCmd::nav_loiter_time, frame, w.lat_rad, w.lon_rad, w.alt_m);
-            it.param1 = static_cast<float>(w.hold_s.value_or(0.0));
-            it.param3 = static_cast<float>(w.radius_m.value_or(0.0));
-        } else if (task == "loiter") {
-            if (w.loiter_turns) {
-                it = position_item(MavCmd::nav_loiter_turns, frame, w.lat_rad, w.lon_rad, w.alt_m);
-                it.param1 = static_cast<float>(*w.loiter_turns);
-            } else if (w.hold_s) {
-                it = position_item(MavCmd::nav_loiter_time, frame, w.lat_rad, w.lon_rad, w.alt_m);
-                it.param1 = static_cast<float>(*w.hold_s);
-            } else {
-                it = position_item(MavCmd::nav_loiter_unlim, frame, w.lat_rad, w.lon_rad, w.alt_m);
-            }
-            it.param3 = static_cast<float>(w.radius_m.value_or(0.0));
-        } else if (task == "land") {
-            it = position_item(MavCmd::nav_land, frame, w.lat_rad, w.lon_rad, w.alt_m);
-        } else if (task == "takeoff") {
-            it = position_item(MavCmd::nav_takeoff, frame, w.lat_rad, w.lon_rad, w.alt_m);
-        } else if (task == "rtl") {
-            it = MissionItemInt{};
-            it.command = MavCmd::nav_return_to_launch;
-            it.frame = MavFrame::mission;
-            it.autocontinue = 1;
-        } else {
-            // search_building, locate_window, search_area: on-board tasks MAVLink has no command
-            // for; the vehicle flies to the way-point and holds hold_s there.
-            report.warn(fmt::format("{}: task \"{}\" has no MAVLink command: uploaded as NAV_WAYPOINT", where, task));
-            it = position_item(MavCmd::nav_waypoint, frame, w.lat_rad, w.lon_rad, w.alt_m);
-            it.param1 = static_cast<float>(w.hold_s.value_or(0.0));
-        }
-        items.push_back(it);
+        if (w.seq < 0) throw core::DataError(mission::waypoint_name(w), "negative seq");
     }
+    // The one task mapping of the mission library (mission::waypoint_items), so that what
+    // mission-edit exports and what mission-upload sends are the same items.
+    // Home is seq 0 (the vehicle knows its own unless home_at_0); a stream without it flies all.
+    const bool has_home = plan.waypoints.front().seq == 0;
+    if (home_at_0 && has_home) items.push_back(item_int(mission::home_item(plan.waypoints.front())));
+    for (std::size_t i = has_home ? 1 : 0; i < plan.waypoints.size(); ++i) {
+        for (const auto& m : mission::waypoint_items(plan.waypoints[i])) items.push_back(item_int(m));
+    }
+    return items;
+}
+
+std::vector<MissionItemInt> rally_items(const MissionPlan& plan) {
+    std::vector<MissionItemInt> items;
+    for (const auto& m : mission::rally_items(plan.rally)) items.push_back(item_int(m));
     return items;
 }
 
@@ -407,12 +397,36 @@ std::vector<MissionItemInt> fence_items(const MissionPlan& plan) {
     return items;
 }
 
+std::vector<rec::Rally> rally_from_items(const std::vector<MissionItemInt>& items) {
+    std::vector<rec::Rally> out;
+    for (const auto& it : items) {
+        if (it.command != MavCmd::nav_rally_point) continue;
+        rec::Rally r;
+        r.seq = static_cast<std::int64_t>(out.size());
+        // Exactly the degree double nearest the 1e-7 deg integer, so 45.0004 comes back as written.
+        r.lat_rad = mission::deg_to_rad(it.x / 1e7);
+        r.lon_rad = mission::deg_to_rad(it.y / 1e7);
+        r.alt_m = it.z;
+        if (it.frame == MavFrame::global || it.frame == MavFrame::global_int) r.alt_ref = "amsl";
+        out.push_back(r);
+    }
+    return out;
+}
+
 std::vector<rec::Waypoint> waypoints_from_items(const std::vector<MissionItemInt>& items, std::size_t first,
                                                 std::int64_t first_seq, const rec::Waypoint& here) {
     std::vector<rec::Waypoint> out;
     std::int64_t seq = first_seq;
+    const auto change_speed = static_cast<MavCmd>(mission::mav::do_change_speed);
+    double speed = 0;  // a DO_CHANGE_SPEED applies to the leg to the next way-point; 0: none
+    if (first > 0 && first <= items.size() && items[first - 1].command == change_speed && items[first - 1].param2 > 0)
+        speed = items[first - 1].param2;
     for (std::size_t i = first; i < items.size(); ++i) {
         const auto& it = items[i];
+        if (it.command == change_speed) {
+            if (it.param2 > 0) speed = it.param2;
+            continue;
+        }
         rec::Waypoint w;
         w.lat_rad = from_e7(it.x);
         w.lon_rad = from_e7(it.y);
@@ -447,6 +461,10 @@ std::vector<rec::Waypoint> waypoints_from_items(const std::vector<MissionItemInt
                 w.alt_ref.reset();
                 break;
             default: continue;
+        }
+        if (speed > 0) {
+            w.speed_mps = speed;
+            speed = 0;
         }
         w.seq = seq++;
         out.push_back(w);

@@ -23,6 +23,7 @@
 #include "ohby/link/connection.hpp"
 #include "ohby/link/signing.hpp"
 #include "ohby/link/vehicle.hpp"
+#include "ohby/mission/mavlink.hpp"
 #include "ohby/plan/env.hpp"
 #include "ohby/plan/geojson.hpp"
 #include "ohby/plan/path.hpp"
@@ -57,6 +58,9 @@ std::string_view mode_name(Mode m) {
     }
     return "?";
 }
+
+/// DO_CHANGE_SPEED (178): param2 the new speed [m/s] (the mission library's speed_mps item).
+constexpr auto do_change_speed = static_cast<MavCmd>(mission::mav::do_change_speed);
 
 bool positional(MavCmd c) {
     switch (c) {
@@ -95,6 +99,7 @@ public:
         server_->on_set_current = [this](std::uint16_t seq) { return set_current(seq); };
         server_->send_current = [this] { send_current(); };
         out_ = open_output(common, "uav-sim", "vehicle_event", true);
+        speed_mps_ = o.speed_mps;
         lat_ = home_lat_ = deg2rad(o.home_lat_deg);
         lon_ = home_lon_ = deg2rad(o.home_lon_deg);
         alt_ = 0.0;
@@ -178,6 +183,7 @@ private:
         using link::MavFrame;
         const bool global = it.frame == MavFrame::global || it.frame == MavFrame::global_int ||
                             it.frame == MavFrame::global_relative_alt || it.frame == MavFrame::global_relative_alt_int;
+        if (it.command == do_change_speed) return it.param2 < 0 ? MissionResult::invalid_param2 : MissionResult::accepted;
         switch (it.command) {
             case MavCmd::nav_return_to_launch: return MissionResult::accepted;
             case MavCmd::nav_waypoint:
@@ -215,6 +221,7 @@ private:
             return;
         }
         current_ = first_item();
+        speed_mps_ = opt_.speed_mps;
         detour_.clear();
         leg_checked_ = false;
         arrived_ = false;
@@ -369,10 +376,10 @@ private:
     bool fly_to(double lat, double lon, double alt, double& dt, double accept_m) {
         const Eigen::Vector3d d = offset_to(lat, lon, alt);
         const double dist = d.norm();
-        const double step = opt_.speed_mps * dt;
+        const double step = speed_mps_ * dt;
         const double now_s = sim_t_ - dt;  // the instant within this step that dt is left of
         if (dist <= std::max(step, accept_m)) {  // there, or within the acceptance radius
-            dt = dist <= step ? dt - dist / opt_.speed_mps : dt;
+            dt = dist <= step ? dt - dist / speed_mps_ : dt;
             if (dist > 0 && !moving_) flown_.back().depart_s = now_s;
             lat_ = lat;
             lon_ = lon;
@@ -390,7 +397,7 @@ private:
         lat_ += u.x() * step / (geo::meridian_radius_m(lat_) + h);
         lon_ += u.y() * step / ((geo::transverse_radius_m(lat_) + h) * std::cos(lat_));
         alt_ -= u.z() * step;
-        v_n_ = u * opt_.speed_mps;
+        v_n_ = u * speed_mps_;
         return false;
     }
 
@@ -435,7 +442,12 @@ private:
                 event("rtl");
                 return;
             }
-            if (!positional(it.command)) {  // DO_* and fence/rally items: nothing to fly
+            if (it.command == do_change_speed) {  // applies from here on; not a place to reach
+                if (it.param2 > 0) speed_mps_ = it.param2;
+                advance();
+                continue;
+            }
+            if (!positional(it.command)) {  // other DO_* and fence/rally items: nothing to fly
                 reached(current_);
                 advance();
                 continue;
@@ -487,7 +499,7 @@ private:
             case MavCmd::nav_loiter_time: return std::max(0.0f, it.param1);
             case MavCmd::nav_loiter_turns: {
                 const double r = std::max(1.0, std::fabs(static_cast<double>(it.param3)));
-                return std::max(0.0f, it.param1) * 2.0 * pi * r / opt_.speed_mps;
+                return std::max(0.0f, it.param1) * 2.0 * pi * r / speed_mps_;
             }
             case MavCmd::nav_loiter_unlim: return std::numeric_limits<double>::infinity();
             default: return 0.0;
@@ -707,6 +719,7 @@ private:
     std::uint16_t last_item_ = 65535;
     bool arrived_ = false;
     double hold_left_s_ = 0;
+    double speed_mps_ = 0;  ///< cruise speed now: --speed-mps, changed by DO_CHANGE_SPEED [m/s]
     bool rtl_landing_ = false;
     bool flew_ = false;
     bool current_dirty_ = true;

@@ -1,11 +1,7 @@
 // Mission interchange: thesis mission file, QGroundControl .plan, QGC WPL 110, GeoJSON.
 //
-// Task <-> MAVLink command mapping (MAV_CMD, MAVLink common.xml; documented in docs/mission-edit.md):
-//   none  -> NAV_WAYPOINT (16): p1 hold_s, p2 acceptance radius_m
-//   hover -> NAV_LOITER_TIME (19): p1 hold_s, p3 radius_m
-//   loiter with loiter_turns -> NAV_LOITER_TURNS (18): p1 turns, p3 radius_m; else NAV_LOITER_UNLIM (17)
-//   rtl 20, land 21, takeoff 22; speed_mps -> DO_CHANGE_SPEED (178) before the item
-//   alt_ref home -> frame 3 (GLOBAL_RELATIVE_ALT), amsl -> frame 0 (GLOBAL); ellipsoid has no frame.
+// Tasks and rally points become MAVLink items through the one mapping of mavlink.hpp (shared
+// with mission-upload; documented in docs/mission-edit.md). Reading maps them back here.
 #include "ohby/mission/formats.hpp"
 
 #include <charconv>
@@ -112,14 +108,10 @@ namespace {
 
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
-std::string wp_name(const rec::Waypoint& w) { return "waypoint " + std::to_string(w.seq); }
+std::string wp_name(const rec::Waypoint& w) { return waypoint_name(w); }
 
-/// One MAVLink mission item (MISSION_ITEM fields): params may be NaN (unset, JSON null).
-struct Item {
-    int command = mav::nav_waypoint;
-    int frame = 3;
-    double p[4] = {0, 0, 0, 0};
-    double lat_deg = 0, lon_deg = 0, alt_m = 0;
+/// One MAVLink mission item read from a file, with where it was read.
+struct Item : MavItem {
     std::string where;  ///< source:line or source: item k
 };
 
@@ -161,64 +153,6 @@ const char* frame_name(int f) {
         case 11: return "GLOBAL_TERRAIN_ALT_INT";
         default: return "MAV_FRAME";
     }
-}
-
-/// Mission items of way-points 1..n (home is written separately by each format).
-std::vector<Item> to_items(const Document& d) {
-    std::vector<Item> items;
-    for (std::size_t i = 1; i < d.waypoints.size(); ++i) {
-        const rec::Waypoint& w = d.waypoints[i];
-        Item it;
-        const std::string ref = w.alt_ref.value_or("home");
-        if (ref == "home") it.frame = 3;
-        else if (ref == "amsl") it.frame = 0;
-        else throw core::DataError(wp_name(w), "alt_ref " + ref + " cannot be expressed in MAVLink (frames are AMSL or relative to home)");
-        it.lat_deg = rad2deg(w.lat_rad);
-        it.lon_deg = rad2deg(w.lon_rad);
-        it.alt_m = w.alt_m;
-        const std::string task = w.task.value_or("none");
-        auto no = [&](const char* field) {
-            throw core::DataError(wp_name(w), std::string(field) + " has no MAVLink parameter for task " + task);
-        };
-        if (task == "none") {
-            it.command = mav::nav_waypoint;
-            it.p[0] = w.hold_s.value_or(0);
-            it.p[1] = w.radius_m.value_or(0);
-            if (w.loiter_turns) no("loiter_turns");
-        } else if (task == "hover") {
-            it.command = mav::nav_loiter_time;
-            it.p[0] = w.hold_s.value_or(0);
-            it.p[2] = w.radius_m.value_or(0);
-            if (w.loiter_turns) no("loiter_turns");
-        } else if (task == "loiter") {
-            if (w.hold_s) no("hold_s");
-            it.command = w.loiter_turns ? mav::nav_loiter_turns : mav::nav_loiter_unlim;
-            if (w.loiter_turns) it.p[0] = *w.loiter_turns;
-            it.p[2] = w.radius_m.value_or(0);
-        } else if (task == "land" || task == "takeoff" || task == "rtl") {
-            it.command = task == "land" ? mav::nav_land : task == "takeoff" ? mav::nav_takeoff : mav::nav_return_to_launch;
-            if (w.hold_s) no("hold_s");
-            if (w.loiter_turns) no("loiter_turns");
-            if (w.radius_m) no("radius_m");
-            if (task == "rtl") it.lat_deg = it.lon_deg = it.alt_m = 0;
-        } else {
-            throw core::DataError(wp_name(w), "task " + task +
-                                                  " has no MAVLink command (expand a search with search-area, "
-                                                  "or set another task)");
-        }
-        if (w.speed_mps) {
-            Item s;
-            s.command = mav::do_change_speed;
-            s.frame = 2;
-            s.p[0] = 1;  // ground speed
-            s.p[1] = *w.speed_mps;
-            s.p[2] = -1;  // throttle unchanged
-            s.lat_deg = s.lon_deg = s.alt_m = 0;
-            items.push_back(s);
-        }
-        items.push_back(it);
-    }
-    return items;
 }
 
 bool set(double v) { return !std::isnan(v); }
@@ -431,6 +365,7 @@ std::string write_thesis(const Document& d) {
     }
     if (!d.obstacles.empty()) throw core::DataError("obstacle", "the thesis mission file cannot hold obstacles (use geojson or plan)");
     if (!d.noflies.empty()) throw core::DataError("nofly", "the thesis mission file cannot hold no-fly zones (use geojson or plan)");
+    if (!d.rallies.empty()) throw core::DataError("rally", "the thesis mission file cannot hold rally points (use plan or geojson)");
     const auto& m = *d.mission;
     if (m.alt_min_m || m.alt_max_m) throw core::DataError("mission", "the thesis mission file cannot hold altitude limits");
     std::string s = shortest(rad2deg(*m.lat_max_rad)) + " " + shortest(rad2deg(*m.lon_max_rad)) + " " +
@@ -512,23 +447,19 @@ std::string write_wpl(const Document& d) {
     need_home(d);
     if (!d.obstacles.empty()) throw core::DataError("obstacle", "QGC WPL cannot hold obstacles (use plan or geojson)");
     if (!d.noflies.empty()) throw core::DataError("nofly", "QGC WPL cannot hold no-fly zones (use plan or geojson)");
-    const rec::Waypoint& h = d.waypoints.front();
-    const std::string href = h.alt_ref.value_or("home");
-    if (href == "ellipsoid") throw core::DataError(wp_name(h), "alt_ref ellipsoid cannot be expressed in MAVLink");
+    if (!d.rallies.empty()) throw core::DataError("rally", "QGC WPL cannot hold rally points (use plan or geojson)");
     std::string s = "QGC WPL 110\n";
-    auto line = [&](std::size_t seq, int current, int frame, int cmd, const double* p, double lat, double lon, double alt) {
-        s += std::to_string(seq) + "\t" + std::to_string(current) + "\t" + std::to_string(frame) + "\t" +
-             std::to_string(cmd);
-        for (int k = 0; k < 4; ++k) s += "\t" + shortest(p[k]);
-        s += "\t" + shortest(lat) + "\t" + shortest(lon) + "\t" + shortest(alt) + "\t1\n";
+    auto line = [&](std::size_t seq, int current, const MavItem& it) {
+        s += std::to_string(seq) + "\t" + std::to_string(current) + "\t" + std::to_string(it.frame) + "\t" +
+             std::to_string(it.command);
+        for (double p : it.p) s += "\t" + shortest(std::isnan(p) ? 0.0 : p);  // WPL has no "unset": 0
+        s += "\t" + shortest(it.lat_deg) + "\t" + shortest(it.lon_deg) + "\t" + shortest(it.alt_m) + "\t1\n";
     };
-    const double zero[4] = {0, 0, 0, 0};
-    line(0, 1, href == "amsl" ? 0 : 3, mav::nav_waypoint, zero, rad2deg(h.lat_rad), rad2deg(h.lon_rad), h.alt_m);
-    const auto items = to_items(d);
-    for (std::size_t k = 0; k < items.size(); ++k) {
-        const Item& it = items[k];
-        line(k + 1, 0, it.frame, it.command, it.p, it.lat_deg, it.lon_deg, it.alt_m);
-    }
+    MavItem home = home_item(d.waypoints.front());
+    home.p[3] = 0;
+    line(0, 1, home);
+    const auto items = mission_items(d.waypoints);
+    for (std::size_t k = 0; k < items.size(); ++k) line(k + 1, 0, items[k]);
     return s;
 }
 
@@ -675,7 +606,7 @@ std::string write_plan(const Document& d) {
     if (h.alt_ref && *h.alt_ref == "ellipsoid") throw core::DataError(wp_name(h), "alt_ref ellipsoid cannot be expressed in a .plan");
     json items = json::array();
     int jump = 1;
-    for (const Item& it : to_items(d)) {
+    for (const MavItem& it : mission_items(d.waypoints)) {
         json p = json::array();
         for (double v : it.p) p.push_back(v);
         p.push_back(it.lat_deg);
@@ -712,6 +643,23 @@ std::string write_plan(const Document& d) {
         if (poly.size() < 3) throw core::DataError(nofly_label(z, i), "neither a polygon nor a box");
         polygons.push_back({{"inclusion", false}, {"polygon", latlon_json(poly)}, {"version", 1}, {"ohby", nofly_extra(z)}});
     }
+    // Rally points: QGC holds [lat, lon, alt] with the altitude relative to home (it uploads them
+    // in frame GLOBAL_RELATIVE_ALT); names go into ohby's own object.
+    json rally_points = json::array(), rally_extra = json::array();
+    bool named = false;
+    for (const auto& r : d.rallies) {
+        if (r.alt_ref.value_or("home") != "home") {
+            throw core::DataError(rally_name(r), "alt_ref " + *r.alt_ref + " cannot be expressed in a .plan (rally altitudes are relative to home)");
+        }
+        rally_points.push_back({rad2deg(r.lat_rad), rad2deg(r.lon_rad), r.alt_m});
+        json x = json::object();
+        if (r.name) {
+            x["name"] = *r.name;
+            named = true;
+        }
+        rally_extra.push_back(x);
+    }
+    if (!named) rally_extra = json::array();
     json mission = {{"version", 2},
                     {"firmwareType", 0},
                     {"vehicleType", 2},
@@ -724,15 +672,17 @@ std::string write_plan(const Document& d) {
                  {"groundStation", "ohby mission-edit"},
                  {"mission", mission},
                  {"geoFence", {{"version", 2}, {"polygons", polygons}, {"circles", circles}}},
-                 {"rallyPoints", {{"version", 2}, {"points", json::array()}}}};
+                 {"rallyPoints", {{"version", 2}, {"points", rally_points}}}};
+    json x = json::object();
     if (d.mission) {
-        json x = {{"name", d.mission->name}};
+        x["name"] = d.mission->name;
         opt_to(x, "alt_min_m", d.mission->alt_min_m);
         opt_to(x, "alt_max_m", d.mission->alt_max_m);
         opt_to(x, "alt_ref", d.mission->alt_ref);
         if (h.alt_ref.value_or("home") == "home") x["home_alt_ref"] = "home";
-        plan["ohby"] = x;
     }
+    if (!rally_extra.empty()) x["rally"] = rally_extra;
+    if (!x.empty()) plan["ohby"] = x;
     return plan.dump(2) + "\n";
 }
 
@@ -848,11 +798,26 @@ Imported read_plan(std::string_view text, const std::string& src, const ImportOp
             im.doc.obstacles.push_back(ob);
         }
     }
-    const json rally = j.value("rallyPoints", json::object()).value("points", json::array());
-    if (!rally.empty()) {
-        const std::string what = src + ": rallyPoints: " + std::to_string(rally.size()) + " rally point(s)";
-        if (!o.skip_unsupported) throw core::DataError(what, "no mission record holds rally points (--skip-unsupported drops them)");
-        im.warnings.push_back(what + " skipped");
+    // Rally points (version 2): [lat, lon, alt], altitude relative to home.
+    const json rj = j.value("rallyPoints", json::object());
+    const json rally = rj.is_object() ? rj.value("points", json::array()) : json();
+    if (!rally.is_array()) throw core::DataError(src + ": rallyPoints", "field \"points\": expected [[lat, lon, alt], ...]");
+    const json names = x.value("rally", json::array());
+    for (std::size_t k = 0; k < rally.size(); ++k) {
+        const std::string where = src + ": rally point " + std::to_string(k + 1);
+        const json& p = rally[k];
+        if (!p.is_array() || p.size() < 3) throw core::DataError(where, "expected [lat, lon, alt], got " + p.dump());
+        const double lat = jnum(p[0], where, "lat"), lon = jnum(p[1], where, "lon"), alt = jnum(p[2], where, "alt");
+        if (!std::isfinite(lat) || !std::isfinite(lon) || !std::isfinite(alt) || std::abs(lat) > 90) {
+            throw core::DataError(where, "expected [lat, lon, alt] numbers (latitude within [-90, 90]), got " + p.dump());
+        }
+        rec::Rally r;
+        r.seq = static_cast<std::int64_t>(k);
+        r.lat_rad = deg2rad(lat);
+        r.lon_rad = deg2rad(lon);
+        r.alt_m = alt;
+        if (names.is_array() && k < names.size() && names[k].is_object()) opt_from(names[k], "name", r.name, where);
+        im.doc.rallies.push_back(r);
     }
     im.doc.mission = m;
     return im;
@@ -918,6 +883,12 @@ std::string write_geojson(const Document& d) {
             throw core::DataError(obstacle_label(o, i), "neither a polygon nor a centre with a radius");
         }
     }
+    for (const auto& r : d.rallies) {
+        json p = {{"kind", "rally"}, {"seq", r.seq}, {"alt_m", r.alt_m}};
+        opt_to(p, "alt_ref", r.alt_ref);
+        opt_to(p, "name", r.name);
+        feats.push_back(feature({{"type", "Point"}, {"coordinates", {rad2deg(r.lon_rad), rad2deg(r.lat_rad), r.alt_m}}}, p));
+    }
     for (std::size_t i = 0; i < d.noflies.size(); ++i) {
         const auto& z = d.noflies[i];
         json p = nofly_extra(z);
@@ -940,6 +911,7 @@ Imported read_geojson(std::string_view text, const std::string& src, const Impor
     m.name = o.name.empty() ? "mission" : o.name;
     bool have_mission = false;
     std::vector<rec::Waypoint> wps;
+    std::vector<rec::Rally> rallies;
     std::size_t k = 0;
     for (const auto& f : j["features"]) {
         const std::string where = src + ": feature " + std::to_string(++k);
@@ -982,6 +954,25 @@ Imported read_geojson(std::string_view text, const std::string& src, const Impor
             wps.push_back(w);
             continue;
         }
+        if (kind == "rally") {
+            if (gt != "Point" || !c.is_array() || c.size() < 2) throw core::DataError(where, "rally: expected a Point [lon, lat, alt]");
+            rec::Rally r;
+            r.lon_rad = deg2rad(jnum(c[0], where, "lon"));
+            r.lat_rad = deg2rad(jnum(c[1], where, "lat"));
+            std::optional<double> alt;
+            opt_from(p, "alt_m", alt, where);
+            if (!alt && c.size() >= 3) alt = jnum(c[2], where, "alt");
+            r.alt_m = alt.value_or(0.0);
+            std::optional<std::int64_t> seq;
+            opt_from(p, "seq", seq, where);
+            r.seq = seq.value_or(static_cast<std::int64_t>(rallies.size()));
+            opt_from(p, "alt_ref", r.alt_ref, where);
+            if (r.alt_ref && *r.alt_ref != "home" && *r.alt_ref != "amsl" && *r.alt_ref != "ellipsoid")
+                throw core::DataError(where, "unknown alt_ref \"" + *r.alt_ref + "\"");
+            opt_from(p, "name", r.name, where);
+            rallies.push_back(r);
+            continue;
+        }
         if (kind == "obstacle") {
             rec::Obstacle ob;
             opt_from(p, "id", ob.id, where);
@@ -1020,6 +1011,14 @@ Imported read_geojson(std::string_view text, const std::string& src, const Impor
         }
     }
     im.doc.waypoints = std::move(wps);
+    std::stable_sort(rallies.begin(), rallies.end(), [](const rec::Rally& a, const rec::Rally& b) { return a.seq < b.seq; });
+    for (std::size_t i = 0; i < rallies.size(); ++i) {
+        if (rallies[i].seq != static_cast<std::int64_t>(i)) {
+            throw core::DataError(src, "rally seq " + std::to_string(rallies[i].seq) + ": expected " + std::to_string(i) +
+                                           " (seq must run 0, 1, 2, ...)");
+        }
+    }
+    im.doc.rallies = std::move(rallies);
     (void)have_mission;
     im.doc.mission = m;
     return im;

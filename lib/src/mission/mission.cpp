@@ -132,6 +132,21 @@ Document make_new(const std::string& name, rec::Waypoint home, double north_m, d
 
 void renumber(Document& d) {
     for (std::size_t i = 0; i < d.waypoints.size(); ++i) d.waypoints[i].seq = static_cast<std::int64_t>(i);
+    for (std::size_t i = 0; i < d.rallies.size(); ++i) d.rallies[i].seq = static_cast<std::int64_t>(i);
+}
+
+void add_rally(Document& d, rec::Rally r) {
+    d.rallies.push_back(std::move(r));
+    renumber(d);
+}
+
+void remove_rally(Document& d, std::size_t n) {
+    if (n >= d.rallies.size()) {
+        throw core::UsageError("rally remove: no rally point " + std::to_string(n) + " (the mission has " +
+                               std::to_string(d.rallies.size()) + ")");
+    }
+    d.rallies.erase(d.rallies.begin() + static_cast<std::ptrdiff_t>(n));
+    renumber(d);
 }
 
 void add(Document& d, rec::Waypoint w) {
@@ -243,6 +258,10 @@ Validation validate(const Document& d, const ValidateOptions& o) {
     const rec::Waypoint& home = d.waypoints.front();
     const geo::LocalNed f({home.lat_rad, home.lon_rad, 0.0});
     auto wname = [&](std::size_t i) { return "waypoint " + std::to_string(i); };
+    auto rname = [&](std::size_t i) { return "rally " + std::to_string(d.rallies[i].seq); };
+    for (std::size_t i = 0; i < d.rallies.size(); ++i) {
+        if (d.rallies[i].seq != static_cast<std::int64_t>(i)) find(rname(i), "out of sequence: at position " + std::to_string(i));
+    }
 
     // Envelope containment (thesis 5.1: every object lies in the flight envelope).
     std::optional<rec::Mission> m = d.mission;
@@ -256,6 +275,10 @@ Validation validate(const Document& d, const ValidateOptions& o) {
         for (std::size_t i = 0; i < d.waypoints.size(); ++i) {
             const auto& w = d.waypoints[i];
             if (!in_env(w.lat_rad, w.lon_rad)) find(wname(i), "outside the flight envelope at " + ll(w.lat_rad, w.lon_rad));
+        }
+        for (std::size_t i = 0; i < d.rallies.size(); ++i) {
+            const auto& r = d.rallies[i];
+            if (!in_env(r.lat_rad, r.lon_rad)) find(rname(i), "outside the flight envelope at " + ll(r.lat_rad, r.lon_rad));
         }
         for (std::size_t i = 0; i < d.obstacles.size(); ++i) {
             const auto& ob = d.obstacles[i];
@@ -309,6 +332,15 @@ Validation validate(const Document& d, const ValidateOptions& o) {
     for (std::size_t i = 0; i < d.waypoints.size(); ++i) {
         for (const auto& b : blocks) {
             if (b.region.contains(pts[i]) && b.blocks_alt(d.waypoints[i].alt_m)) find(wname(i), "inside " + b.name);
+        }
+    }
+    // A rally point is where the vehicle goes down or holds: inside a blocked region at its
+    // altitude it is unreachable (bottom/top, like the altitudes, relative to home).
+    for (std::size_t i = 0; i < d.rallies.size(); ++i) {
+        const auto& r = d.rallies[i];
+        const Vec2 p = ne(f, r.lat_rad, r.lon_rad);
+        for (const auto& b : blocks) {
+            if (b.region.contains(p) && b.blocks_alt(r.alt_m)) find(rname(i), "inside " + b.name);
         }
     }
 

@@ -6,6 +6,7 @@
 #include "ohby/app/mission_upload.hpp"
 #include "ohby/core/error.hpp"
 #include "ohby/core/units.hpp"
+#include "ohby/mission/mavlink.hpp"
 
 using namespace ohby;
 using link::MavCmd;
@@ -45,9 +46,8 @@ TEST_CASE("tasks map to MAV_CMDs and back", "[link][mission][map]") {
     w6.alt_ref = "amsl";
     plan.waypoints.push_back(w6);
     plan.waypoints.push_back(wp(7, 45, 10, 0, "rtl"));
-    core::NullReporter quiet;
 
-    const auto items = app::mission_items(plan, false, quiet);
+    const auto items = app::mission_items(plan, false);
     REQUIRE(items.size() == 7);  // home not uploaded
     CHECK(items[0].command == MavCmd::nav_takeoff);
     CHECK(items[1].command == MavCmd::nav_waypoint);
@@ -68,7 +68,7 @@ TEST_CASE("tasks map to MAV_CMDs and back", "[link][mission][map]") {
     CHECK(items[6].command == MavCmd::nav_return_to_launch);
     CHECK(items[6].frame == MavFrame::mission);
 
-    const auto home = app::mission_items(plan, true, quiet);
+    const auto home = app::mission_items(plan, true);
     REQUIRE(home.size() == 8);
     CHECK(home[0].command == MavCmd::nav_waypoint);
     CHECK(home[0].x == 450000000);
@@ -95,8 +95,7 @@ TEST_CASE("ellipsoidal altitudes have no MAVLink frame", "[link][mission][map]")
     auto w = wp(1, 45, 10, 20);
     w.alt_ref = "ellipsoid";
     plan.waypoints.push_back(w);
-    core::NullReporter quiet;
-    CHECK_THROWS_AS(app::mission_items(plan, false, quiet), core::DataError);
+    CHECK_THROWS_AS(app::mission_items(plan, false), core::DataError);
 }
 
 TEST_CASE("envelope and strict no-fly zones become fence polygons", "[link][mission][map]") {
@@ -129,4 +128,76 @@ TEST_CASE("envelope and strict no-fly zones become fence polygons", "[link][miss
         CHECK(f[i].command == MavCmd::nav_fence_polygon_vertex_exclusion);
         CHECK(f[i].param1 == 3.0f);
     }
+}
+
+TEST_CASE("mission-upload and the interchange formats share one task mapping", "[link][mission][map]") {
+    app::MissionPlan plan;
+    plan.waypoints.push_back(wp(0, 45, 10, 0));
+    auto w = wp(1, 45.001, 10, 20);
+    w.speed_mps = 6;
+    plan.waypoints.push_back(w);
+    plan.waypoints.push_back(wp(2, 45.001, 10.001, 20, "rtl"));
+    const auto items = app::mission_items(plan, false);
+    const auto lib = mission::mission_items(plan.waypoints);
+    REQUIRE(items.size() == lib.size());
+    REQUIRE(items.size() == 3);  // DO_CHANGE_SPEED, NAV_WAYPOINT, RTL
+    for (std::size_t i = 0; i < items.size(); ++i) {
+        CHECK(static_cast<int>(items[i].command) == lib[i].command);
+        CHECK(static_cast<int>(items[i].frame) == lib[i].frame);
+    }
+    CHECK(static_cast<int>(items[0].command) == mission::mav::do_change_speed);
+    CHECK(items[0].param2 == 6.0f);
+    CHECK(items[2].frame == MavFrame::mission);
+    // Back: the speed belongs to the way-point after it, also when the download starts there.
+    rec::Waypoint here = wp(0, 45, 10, 0);
+    const auto back = app::waypoints_from_items(items, 0, 1, here);
+    REQUIRE(back.size() == 2);
+    CHECK(back[0].speed_mps == 6.0);
+    CHECK_FALSE(back[1].speed_mps);
+    CHECK(app::waypoints_from_items(items, 1, 1, here)[0].speed_mps == 6.0);
+
+    // What no item expresses is refused by name, by both paths (no silent NAV_WAYPOINT).
+    for (const char* task : {"search_area", "search_building", "locate_window"}) {
+        app::MissionPlan s = plan;
+        s.waypoints[1].task = task;
+        CHECK_THROWS_WITH(app::mission_items(s, false), Catch::Contains("waypoint 1") && Catch::Contains(task) &&
+                                                            Catch::Contains("search-area"));
+    }
+    app::MissionPlan l = plan;
+    l.waypoints[1].task = "loiter";
+    l.waypoints[1].hold_s = 30;
+    CHECK_THROWS_WITH(app::mission_items(l, false), Catch::Contains("waypoint 1") && Catch::Contains("hold_s") &&
+                                                        Catch::Contains("loiter"));
+}
+
+TEST_CASE("rally points become NAV_RALLY_POINT items and back", "[link][mission][map]") {
+    app::MissionPlan plan;
+    rec::Rally a;
+    a.seq = 0;
+    a.lat_rad = core::deg2rad(45.0005);
+    a.lon_rad = core::deg2rad(10.0005);
+    a.alt_m = 30;
+    rec::Rally b = a;
+    b.seq = 1;
+    b.alt_m = 130;
+    b.alt_ref = "amsl";
+    b.name = "field";
+    plan.rally = {a, b};
+    const auto items = app::rally_items(plan);
+    REQUIRE(items.size() == 2);
+    CHECK(items[0].command == MavCmd::nav_rally_point);
+    CHECK(items[0].frame == MavFrame::global_relative_alt);
+    CHECK(items[0].x == 450005000);
+    CHECK(items[0].z == 30.0f);
+    CHECK(items[1].frame == MavFrame::global);
+    const auto back = app::rally_from_items(items);
+    REQUIRE(back.size() == 2);
+    CHECK(back[1].seq == 1);
+    CHECK(back[1].alt_ref == "amsl");
+    CHECK(back[0].lat_rad == Approx(a.lat_rad).epsilon(1e-12));
+    CHECK_FALSE(back[1].name);  // MAVLink carries no names
+    rec::Rally e = a;
+    e.alt_ref = "ellipsoid";
+    plan.rally = {e};
+    CHECK_THROWS_WITH(app::rally_items(plan), Catch::Contains("rally 0") && Catch::Contains("ellipsoid"));
 }

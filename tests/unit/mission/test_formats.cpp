@@ -2,8 +2,10 @@
 // imports of real QGroundControl and ArduPilot files (tests/data/missions, see PROVENANCE.md).
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
+#include <tuple>
 
 #include "ohby/core/error.hpp"
 #include "ohby/geo/wgs84.hpp"
@@ -80,6 +82,16 @@ mission::Document sample(bool with_objects) {
         box.lon_min_rad = mission::deg_to_rad(8.540);
         box.lon_max_rad = mission::deg_to_rad(8.542);
         d.noflies = {box};
+        for (auto [n, e, alt] : {std::tuple{-100.0, 50.0, 30.0}, {400.0, -60.0, 25.5}}) {
+            const auto p = at_ne(n, e, alt);
+            rec::Rally r;
+            r.lat_rad = p.lat_rad;
+            r.lon_rad = p.lon_rad;
+            r.alt_m = alt;
+            d.rallies.push_back(r);
+        }
+        d.rallies[1].name = "north field";
+        mission::renumber(d);
     }
     return d;
 }
@@ -134,6 +146,14 @@ TEST_CASE("plan and geojson round-trip everything exactly") {
         REQUIRE(im.doc.noflies.size() == 1);
         CHECK(im.doc.noflies[0].lat_min_rad == d.noflies[0].lat_min_rad);
         CHECK(im.doc.noflies[0].polygon.empty());
+        REQUIRE(im.doc.rallies.size() == 2);
+        for (std::size_t i = 0; i < 2; ++i) {
+            CHECK(im.doc.rallies[i].seq == static_cast<std::int64_t>(i));
+            CHECK(im.doc.rallies[i].lat_rad == d.rallies[i].lat_rad);
+            CHECK(im.doc.rallies[i].lon_rad == d.rallies[i].lon_rad);
+            CHECK(im.doc.rallies[i].alt_m == d.rallies[i].alt_m);
+            CHECK(im.doc.rallies[i].name == d.rallies[i].name);
+        }
         CHECK(mission::export_mission(im.doc, f) == text);
     }
 }
@@ -198,6 +218,19 @@ TEST_CASE("what a format cannot express is refused by name") {
     t.noflies[0].threat = 2;
     CHECK_THROWS_WITH(mission::export_mission(t, Interchange::plan), Catch::Contains("nofly \"range\""));
     CHECK_THROWS_WITH(mission::export_mission(sample(true), Interchange::wpl), Catch::Contains("obstacle"));
+    auto r = sample(false);
+    r.rallies = sample(true).rallies;
+    CHECK_THROWS_WITH(mission::export_mission(r, Interchange::wpl), Catch::Contains("rally points"));
+    auto rt = mission::make_new("thesis", at_ne(0, 0, 0));
+    rt.rallies = r.rallies;
+    CHECK_THROWS_WITH(mission::export_mission(rt, Interchange::thesis), Catch::Contains("rally points"));
+    r.rallies[1].alt_ref = "amsl";  // QGC rally altitudes are relative to home
+    r.rallies[1].seq = 1;
+    CHECK_THROWS_WITH(mission::export_mission(r, Interchange::plan), Catch::Contains("rally 1") && Catch::Contains("amsl"));
+    auto g = sample(false);
+    g.waypoints[4].hold_s = 30;  // loiter with a time: hover is the timed loiter
+    CHECK_THROWS_WITH(mission::export_mission(g, Interchange::plan), Catch::Contains("waypoint 4") && Catch::Contains("hold_s") &&
+                                                                         Catch::Contains("loiter"));
     CHECK_THROWS_WITH(mission::export_mission(sample(true), Interchange::thesis), Catch::Contains("obstacle"));
     auto h = sample(false);
     h.waypoints[3].loiter_turns = 2;  // hover with turns
@@ -286,4 +319,51 @@ TEST_CASE("malformed inputs name the place") {
                       Catch::Contains("t:2") && Catch::Contains("dance"));
     CHECK_THROWS_AS(mission::import_mission("{", Interchange::plan, "p"), core::DataError);
     CHECK_THROWS_AS(mission::parse_interchange("kml"), core::UsageError);
+}
+
+TEST_CASE("QGroundControl's documented plan structure imports with its rally points") {
+    const std::string doc = slurp(data + "qgc_doc_structure.plan");
+    if (doc.empty()) {
+        WARN("tests/data/missions not found");
+        return;
+    }
+    mission::ImportOptions skip;
+    skip.skip_unsupported = true;  // the survey ComplexItem has no way-point form
+    const auto im = mission::import_mission(doc, Interchange::plan, "doc", skip);
+    REQUIRE(im.doc.rallies.size() == 2);
+    CHECK(mission::rad_to_deg(im.doc.rallies[0].lat_rad) == 47.3975);
+    CHECK(mission::rad_to_deg(im.doc.rallies[1].lon_rad) == 8.5475);
+    CHECK(im.doc.rallies[1].alt_m == 30);
+    CHECK(im.doc.rallies[1].seq == 1);
+    CHECK_FALSE(im.doc.rallies[0].alt_ref);  // relative to home
+    for (const auto& w : im.warnings) CHECK(w.find("rally") == std::string::npos);
+    // And back out: the same points in the same order, in QGC's [lat, lon, alt] form.
+    const std::string out = mission::export_mission(im.doc, Interchange::plan);
+    CHECK(out.find("\"points\": [\n      [\n        47.3975,\n        8.545,\n        30") != std::string::npos);
+    const auto back = mission::import_mission(out, Interchange::plan, "out");
+    REQUIRE(back.doc.rallies.size() == 2);
+    CHECK(back.doc.rallies[1].lat_rad == im.doc.rallies[1].lat_rad);
+    CHECK_THROWS_WITH(mission::import_mission(R"({"fileType":"Plan","mission":{"plannedHomePosition":[47,8,0],"items":[]},
+        "rallyPoints":{"points":[[47.1,8.1]],"version":2}})", Interchange::plan, "p"), Catch::Contains("p: rally point 1"));
+}
+
+TEST_CASE("mission items: the one task mapping, with unset parameters as NaN") {
+    const auto d = sample(false);
+    const auto items = mission::mission_items(d.waypoints);
+    REQUIRE(items.size() == 7);  // takeoff, speed, none, hover, loiter turns, loiter unlimited, land
+    CHECK(items[0].command == mission::mav::nav_takeoff);
+    CHECK(std::isnan(items[0].p[3]));  // yaw unchanged
+    CHECK(items[1].command == mission::mav::do_change_speed);
+    CHECK(items[1].frame == mission::mav::frame_mission);
+    CHECK(items[5].frame == mission::mav::frame_global);  // amsl
+    rec::Waypoint rtl = d.waypoints[1];
+    rtl.task = "rtl";
+    const auto r = mission::waypoint_items(rtl);
+    REQUIRE(r.size() == 1);
+    CHECK(r[0].frame == mission::mav::frame_mission);
+    CHECK(r[0].lat_deg == 0);
+    // The .plan writes unset parameters as null (QGC's convention), WPL as 0.
+    const std::string plan = mission::export_mission(d, Interchange::plan);
+    CHECK(plan.find("null") != std::string::npos);
+    CHECK(mission::export_mission(d, Interchange::wpl).find("nan") == std::string::npos);
 }

@@ -243,3 +243,58 @@ TEST_CASE("remove obstacle and nofly by id or index") {
     mission::remove_nofly(d, "0");
     CHECK(d.noflies.empty());
 }
+
+TEST_CASE("rally points: added in order, removed with renumbering, validated like way-points") {
+    auto d = base();
+    mission::add(d, at_ne(100, 0, 20));
+    auto rally = [](double n, double e, double alt) {
+        const auto w = at_ne(n, e, alt);
+        rec::Rally r;
+        r.lat_rad = w.lat_rad;
+        r.lon_rad = w.lon_rad;
+        r.alt_m = alt;
+        return r;
+    };
+    mission::add_rally(d, rally(-50, 0, 30));    // clean
+    mission::add_rally(d, rally(1500, 0, 30));   // outside the 2 km envelope
+    mission::add_rally(d, rally(200, 200, 5));   // inside the hangar, below its top
+    mission::add_rally(d, rally(200, 200, 50));  // above the hangar: reachable
+    mission::add_rally(d, rally(0, 300, 30));    // inside the strict zone
+    mission::add_rally(d, rally(0, -300, 30));   // inside a threat zone: allowed
+    REQUIRE(d.rallies.size() == 6);
+    for (std::size_t i = 0; i < d.rallies.size(); ++i) CHECK(d.rallies[i].seq == static_cast<std::int64_t>(i));
+    rec::Obstacle hangar;
+    hangar.id = "hangar";
+    hangar.polygon = {ll_ne(180, 180), ll_ne(180, 220), ll_ne(220, 220), ll_ne(220, 180)};
+    hangar.top_m = 12;
+    rec::Nofly range;
+    range.id = "range";
+    range.polygon = {ll_ne(50, 250), ll_ne(50, 350), ll_ne(-50, 350), ll_ne(-50, 250)};
+    rec::Nofly town = range;
+    town.id = "town";
+    town.strict = false;
+    town.threat = 2;
+    town.polygon = {ll_ne(50, -350), ll_ne(50, -250), ll_ne(-50, -250), ll_ne(-50, -350)};
+    d.obstacles = {hangar};
+    d.noflies = {range, town};
+    const auto v = mission::validate(d);
+    std::string all;
+    for (const auto& x : v.findings) all += x.where + ": " + x.what + "\n";
+    INFO(all);
+    CHECK(has_finding(v, "rally 1", "outside the flight envelope"));
+    CHECK(has_finding(v, "rally 2", "inside obstacle \"hangar\""));
+    CHECK(has_finding(v, "rally 4", "inside nofly \"range\""));
+    CHECK(v.findings.size() == 3);
+
+    mission::remove_rally(d, 1);
+    REQUIRE(d.rallies.size() == 5);
+    CHECK(d.rallies[1].seq == 1);
+    CHECK(d.rallies[1].alt_m == 5);  // the hangar one moved up
+    CHECK_THROWS_AS(mission::remove_rally(d, 5), core::UsageError);
+    // Translating the envelope moves neither way-points nor rally points.
+    const auto before = d.rallies;
+    mission::translate(d, 500, 0);
+    CHECK(d.rallies[0].lat_rad == before[0].lat_rad);
+    d.rallies[2].seq = 9;
+    CHECK(has_finding(mission::validate(d), "rally 9", "out of sequence"));
+}

@@ -38,7 +38,8 @@ struct AreaArgs {
 
 struct MissionEditOptions {
     std::string command;       ///< new, add, insert, remove, modify, move, list, translate, object-add,
-                               ///< object-remove, nofly-add, nofly-remove, search-area, solve, validate, import, export
+                               ///< object-remove, nofly-add, nofly-remove, rally-add, rally-remove,
+                               ///< search-area, solve, validate, import, export
     std::string in_place;      ///< -i FILE: edit this file in place (atomic, locked); empty: filter
     std::string output = "-";  ///< -o FILE for the filter, list, validate and export output
     // new
@@ -47,7 +48,8 @@ struct MissionEditOptions {
     std::optional<double> alt_min_m, alt_max_m;  ///< altitude limits (new) / overrides (validate) [m]
     // way-point edits
     WaypointArgs wp;
-    std::size_t index = 0;     ///< remove/modify/move N
+    std::size_t index = 0;     ///< remove/modify/move N, rally remove N
+    std::optional<std::string> rally_name;  ///< rally add --name
     std::size_t at = 0;        ///< insert --at N, search-area --at N (0: append)
     std::size_t to = 0;        ///< move --to M
     // translate
@@ -95,8 +97,8 @@ private:
     std::string contents_;
 };
 
-/// The mission stream text of `d` (header, mission, way-points, obstacles, no-fly zones, then the
-/// passed-through `other` JSON lines).
+/// The mission stream text of `d` (header, mission, way-points, obstacles, no-fly zones, rally
+/// points, then the passed-through `other` JSON lines).
 std::string mission_stream(const mission::Document& d, const std::vector<std::string>& other = {});
 
 /// Parses a mission stream; records of other types are returned as their JSON lines in `other`.

@@ -27,7 +27,7 @@ struct MissionUploadOptions {
     bool home_at_0 = false;              ///< item 0 is home (ArduPilot)
     bool no_fence = false;               ///< start: do not upload the envelope and no-fly zones
     bool rtl = false;                    ///< cancel: return to launch
-    std::string mission_type = "mission";///< download: mission, fence, rally
+    std::string mission_type = "mission";///< download: mission (waypoint records), fence (mission_item), rally (rally)
     std::string name = "remaining";      ///< stop/download: name of the mission record written
     double duration_s = 0.0;             ///< status: stop after this (0: until interrupted) [s]
     std::string signing_key;             ///< key file
@@ -42,16 +42,25 @@ struct MissionPlan {
     std::optional<rec::Mission> mission;
     std::vector<rec::Waypoint> waypoints;  ///< sorted by seq; seq 0 is home
     std::vector<rec::Nofly> nofly;
+    std::vector<rec::Rally> rally;         ///< sorted by seq
 };
 
-/// Mission items for the way-points (task mapping in docs/mission-upload.md): home (seq 0) is
-/// item 0 with `home_at_0`, else not uploaded. Throws core::DataError naming the way-point.
-std::vector<link::MissionItemInt> mission_items(const MissionPlan& plan, bool home_at_0, core::Reporter& report);
+/// Mission items for the way-points, by the mission library's one task mapping
+/// (mission::waypoint_items; table in docs/mission-edit.md): home (seq 0) is item 0 with
+/// `home_at_0`, else not uploaded. Throws core::DataError naming the way-point and the task or
+/// field no MAVLink item expresses (search tasks, loiter with hold_s, ellipsoidal altitudes).
+std::vector<link::MissionItemInt> mission_items(const MissionPlan& plan, bool home_at_0);
+/// Rally items (mission type RALLY): one NAV_RALLY_POINT (5100) per rally point, frame
+/// GLOBAL_RELATIVE_ALT (alt_ref home) or GLOBAL (amsl). Names are not carried by MAVLink.
+std::vector<link::MissionItemInt> rally_items(const MissionPlan& plan);
+/// Rally points from downloaded RALLY items (seq from 0; other commands skipped).
+std::vector<rec::Rally> rally_from_items(const std::vector<link::MissionItemInt>& items);
 /// Fence items: the envelope as an inclusion polygon (5001), strict no-fly zones as exclusion
 /// polygons (5002); non-strict (threat) zones are not uploaded.
 std::vector<link::MissionItemInt> fence_items(const MissionPlan& plan);
 /// Way-points for mission items from `first` on, numbered from `first_seq`; items without a
-/// position (RTL) take the position of `here`. Non-navigation items are skipped.
+/// position (RTL) take the position of `here`. A DO_CHANGE_SPEED (also the one just before
+/// `first`) becomes speed_mps of the next way-point; other non-navigation items are skipped.
 std::vector<rec::Waypoint> waypoints_from_items(const std::vector<link::MissionItemInt>& items, std::size_t first,
                                                 std::int64_t first_seq, const rec::Waypoint& here);
 

@@ -6,6 +6,7 @@
 #include <string_view>
 #include <vector>
 
+#include "ohby/mission/mavlink.hpp"
 #include "ohby/mission/mission.hpp"
 
 namespace ohby::mission {
@@ -37,18 +38,6 @@ Imported import_mission(std::string_view text, Interchange f, const std::string&
 /// Writes a mission in format `f`. Throws core::DataError naming the first record or task the
 /// format cannot express.
 std::string export_mission(const Document& d, Interchange f);
-
-/// MAVLink command numbers of the tasks (MAV_CMD, common.xml).
-namespace mav {
-constexpr int nav_waypoint = 16;
-constexpr int nav_loiter_unlim = 17;
-constexpr int nav_loiter_turns = 18;
-constexpr int nav_loiter_time = 19;
-constexpr int nav_return_to_launch = 20;
-constexpr int nav_land = 21;
-constexpr int nav_takeoff = 22;
-constexpr int do_change_speed = 178;
-}  // namespace mav
 
 /// Shortest decimal text that reads back as exactly `v`.
 std::string shortest(double v);

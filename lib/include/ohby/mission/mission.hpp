@@ -13,12 +13,14 @@
 namespace ohby::mission {
 
 /// A mission as a whole: the mission record (name, envelope, altitude limits), way-points in
-/// order (index == seq after every edit; way-point 0 is home), obstacles and no-fly zones.
+/// order (index == seq after every edit; way-point 0 is home), obstacles, no-fly zones, and rally
+/// points in order (index == seq after every edit).
 struct Document {
     std::optional<rec::Mission> mission;
     std::vector<rec::Waypoint> waypoints;
     std::vector<rec::Obstacle> obstacles;
     std::vector<rec::Nofly> noflies;
+    std::vector<rec::Rally> rallies;
 };
 
 /// Default envelope size, centred on way-point 0 (thesis Figure 9: 2 km x 2 km) [m].
@@ -31,7 +33,7 @@ void set_envelope(rec::Mission& m, double lat_rad, double lon_rad, double north_
 Document make_new(const std::string& name, rec::Waypoint home, double north_m = default_envelope_m,
                   double east_m = default_envelope_m);
 
-/// Sets every way-point's seq to its index.
+/// Sets every way-point's and every rally point's seq to its index.
 void renumber(Document& d);
 
 /// Appends a way-point (its seq becomes the next number).
@@ -53,8 +55,13 @@ struct WaypointChange {
 void modify(Document& d, std::size_t n, const WaypointChange& c);
 
 /// Translates the flight envelope by metres north and east (thesis Figure 9), measured at the
-/// envelope centre; way-points and objects stay. Throws core::DataError without an envelope.
+/// envelope centre; way-points, rally points and objects stay. Throws core::DataError without an envelope.
 void translate(Document& d, double north_m, double east_m);
+
+/// Appends a rally point (its seq becomes the next number).
+void add_rally(Document& d, rec::Rally r);
+/// Removes rally point n (0-based); the rest are renumbered. Throws core::UsageError.
+void remove_rally(Document& d, std::size_t n);
 
 /// Removes the obstacle (or no-fly zone) with id `key`, or at 0-based index `key` when it is a
 /// number and no id matches. Throws core::UsageError when none matches.
@@ -80,8 +87,8 @@ struct Validation {
 };
 
 /// Checks every rule of mission-edit validate (docs/mission-edit.md): envelope containment of
-/// every way-point, obstacle and no-fly zone; no way-point inside an obstacle or a strict no-fly
-/// zone; altitude limits; no duplicate consecutive way-points; legs crossing an obstacle or a
+/// every way-point, rally point, obstacle and no-fly zone; no way-point or rally point inside an
+/// obstacle or a strict no-fly zone; altitude limits; no duplicate consecutive way-points; legs crossing an obstacle or a
 /// strict no-fly zone; seq order; flight time against the endurance.
 Validation validate(const Document& d, const ValidateOptions& o = {});
 
