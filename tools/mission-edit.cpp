@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
     ohby::cli::Common common;
     ohby::app::MissionEditOptions opt;
     CLI::App cmd{"Edit a mission: way-points, envelope, obstacles, no-fly zones; validate, import, export.\n"
-                 "Reads a mission stream (mission, waypoint, obstacle, nofly records) on stdin, writes it on stdout;\n"
+                 "Reads a mission stream (mission, waypoint, obstacle, nofly, rally records) on stdin, writes it on stdout;\n"
                  "with -i FILE edits FILE in place (locked, atomic). Way-point 0 is home.",
                  "mission-edit"};
     ohby::cli::add_common(cmd, common, 0);
@@ -101,6 +101,19 @@ int main(int argc, char** argv) {
     add_area_options(s_nf_add, opt.area, false, true);
     auto* s_nf_rm = s_nf->add_subcommand("remove", "Remove the no-fly zone with this id (or 0-based index)");
     s_nf_rm->add_option("ID", opt.key, "Zone id or index")->required();
+
+    auto* s_ra = cmd.add_subcommand("rally", "Add or remove a rally point (where the vehicle may return to instead of home)");
+    s_ra->require_subcommand(1);
+    auto* s_ra_add = s_ra->add_subcommand("add", "Append a rally point");
+    s_ra_add->add_option("--lat-deg", opt.wp.lat_deg, "Latitude (WGS-84) [deg]")->check(CLI::Range(-90.0, 90.0));
+    s_ra_add->add_option("--lon-deg", opt.wp.lon_deg, "Longitude [deg]")->check(CLI::Range(-180.0, 360.0));
+    s_ra_add->add_option("--ne-m", opt.wp.ne_m, "Or the position as metres north and east of home [m]")->expected(2);
+    s_ra_add->add_option("--alt-m", opt.wp.alt_m, "Altitude relative to --alt-ref [m]")->required();
+    s_ra_add->add_option("--alt-ref", opt.wp.alt_ref, "Altitude reference: home (default), amsl, ellipsoid")
+        ->check(CLI::IsMember({"home", "amsl", "ellipsoid"}));
+    s_ra_add->add_option("--name", opt.rally_name, "Label of the rally point");
+    auto* s_ra_rm = s_ra->add_subcommand("remove", "Remove rally point N (0-based; renumbers the rest)");
+    s_ra_rm->add_option("N", opt.index, "Rally point number")->required();
 
     auto* s_sa = cmd.add_subcommand("search-area", "Expand an area into a lawnmower survey of way-points");
     add_area_options(s_sa, opt.area, false, false);
