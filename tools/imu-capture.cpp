@@ -19,6 +19,12 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber)
         ->capture_default_str();
     cmd.add_option("--raw-log", opt.raw_log, "Save the exact bytes received from --device to this file");
+    cmd.add_flag("--reconnect", opt.reconnect,
+                 "When --device vanishes, reopen it at the same path as soon as it is back and go on (exit 1)");
+    cmd.add_option("--reconnect-timeout-s", opt.reconnect_timeout_s,
+                   "With --reconnect: a device away this long ends the capture (exit 74), 0 for never [s]")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
     cmd.add_option("--format", opt.format, "Input format: auto (from the bytes), ulog, dataflash, nmea, gpsd (JSON), rtklib, csv")
         ->check(CLI::IsMember({"auto", "ulog", "nmea", "dataflash", "rtklib", "csv", "gpsd"}))
         ->capture_default_str();

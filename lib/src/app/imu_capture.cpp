@@ -298,6 +298,10 @@ int imu_capture(const ImuCaptureOptions& opt_in, const cli::Common& common, core
         so.timeout_s = opt.timeout_s;
         so.raw_log = opt.raw_log;
         so.stop = &stop_requested;
+        if (!(opt.reconnect_timeout_s >= 0)) throw core::UsageError("--reconnect-timeout-s must not be negative");
+        so.reconnect = opt.reconnect;
+        so.reconnect_timeout_s = opt.reconnect_timeout_s;
+        so.on_event = [&report, dev = opt.device](const std::string& m) { report.warn(fmt::format("{}: {}", dev, m)); };
         signals.emplace();
         auto s = std::make_unique<capture::SerialSource>(opt.device, so);
         serial = s.get();
@@ -307,6 +311,7 @@ int imu_capture(const ImuCaptureOptions& opt_in, const cli::Common& common, core
         if (fmt_in == capture::InputFormat::automatic && !profile) fmt_in = capture::InputFormat::nmea;
     } else {
         if (!opt.raw_log.empty()) throw core::UsageError("--raw-log needs --device (it saves the bytes of a live capture)");
+        if (opt.reconnect) throw core::UsageError("--reconnect needs --device");
         src_ptr = std::make_unique<capture::FdSource>(opt.file);
     }
     capture::ByteSource& src = *src_ptr;
@@ -351,6 +356,12 @@ int imu_capture(const ImuCaptureOptions& opt_in, const cli::Common& common, core
     std::size_t late = sink.finish();
     if (serial) {
         if (!serial->lost().empty()) throw core::IoError(src.name(), serial->lost() + " (records up to there written)");
+        if (serial->reconnects() > 0) {
+            // Whatever the device sent while it was away is missing: the capture is not whole.
+            report.warn(fmt::format("{}: {} reconnection(s): the bytes sent while the device was away are missing",
+                                    src.name(), serial->reconnects()));
+            skipped += serial->reconnects();
+        }
         if (serial->stopped()) report.info(fmt::format("{}: stopped by signal after {} bytes", src.name(), serial->received()));
         else if (serial->expired()) report.info(fmt::format("{}: {} s captured, {} bytes", src.name(), opt.duration_s, serial->received()));
     }

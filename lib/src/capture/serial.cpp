@@ -65,17 +65,36 @@ double now_s() {
 bool serial_baud_supported(int baud) { return baud_constant(baud) != B0; }
 
 SerialSource::SerialSource(const std::string& device, const SerialOptions& options) : name_(device), opt_(options) {
-    speed_t speed = baud_constant(opt_.baud);
-    if (speed == B0) throw core::UsageError(fmt::format("--baud {}: not a standard rate (e.g. 9600, 115200, 921600)", opt_.baud));
-    if (!(opt_.timeout_s >= 0) || !(opt_.duration_s >= 0))
-        throw core::UsageError("serial timeout and duration must not be negative");
-    fd_ = ::open(device.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-    if (fd_ < 0) throw core::UnavailableError(device, fmt::format("cannot open device: {}", std::strerror(errno)));
+    if (baud_constant(opt_.baud) == B0)
+        throw core::UsageError(fmt::format("--baud {}: not a standard rate (e.g. 9600, 115200, 921600)", opt_.baud));
+    if (!(opt_.timeout_s >= 0) || !(opt_.duration_s >= 0) || !(opt_.reconnect_timeout_s >= 0))
+        throw core::UsageError("serial timeout, duration and reconnect timeout must not be negative");
+    open_device(false);
+    if (!opt_.raw_log.empty()) {
+        log_fd_ = ::open(opt_.raw_log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+        if (log_fd_ < 0) {
+            int e = errno;
+            ::close(fd_);
+            fd_ = -1;
+            throw core::CantCreateError(opt_.raw_log, fmt::format("cannot create raw log: {}", std::strerror(e)));
+        }
+    }
+    start_s_ = now_s();
+}
+
+std::string SerialSource::open_device(bool quiet) {
+    auto fail = [&](std::string why) -> std::string {
+        if (quiet) return why;
+        throw core::UnavailableError(name_, why);
+    };
+    fd_ = ::open(name_.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+    if (fd_ < 0) return fail(fmt::format("cannot open device: {}", std::strerror(errno)));
     termios t{};
     if (::tcgetattr(fd_, &t) != 0) {
         int e = errno;
         ::close(fd_);
-        throw core::UnavailableError(device, fmt::format("not a serial device: {}", std::strerror(e)));
+        fd_ = -1;
+        return fail(fmt::format("not a serial device: {}", std::strerror(e)));
     }
     // Raw mode as cfmakeraw: no echo, no canonical lines, no signals, no CR/NL translation,
     // 8 data bits, no parity; then 1 stop bit, receiver on, modem lines ignored, no flow control.
@@ -85,22 +104,53 @@ SerialSource::SerialSource(const std::string& device, const SerialOptions& optio
     t.c_iflag &= ~static_cast<tcflag_t>(IXON | IXOFF | IXANY);
     t.c_cc[VMIN] = 1;
     t.c_cc[VTIME] = 0;
+    const speed_t speed = baud_constant(opt_.baud);
     ::cfsetispeed(&t, speed);
     ::cfsetospeed(&t, speed);
     if (::tcsetattr(fd_, TCSANOW, &t) != 0) {
         int e = errno;
         ::close(fd_);
-        throw core::UnavailableError(device, fmt::format("cannot configure {} baud 8N1 raw: {}", opt_.baud, std::strerror(e)));
+        fd_ = -1;
+        return fail(fmt::format("cannot configure {} baud 8N1 raw: {}", opt_.baud, std::strerror(e)));
     }
-    if (!opt_.raw_log.empty()) {
-        log_fd_ = ::open(opt_.raw_log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-        if (log_fd_ < 0) {
-            int e = errno;
-            ::close(fd_);
-            throw core::CantCreateError(opt_.raw_log, fmt::format("cannot create raw log: {}", std::strerror(e)));
+    return {};
+}
+
+bool SerialSource::wait_for_device(const std::string& why) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+    if (!opt_.reconnect) {
+        lost_ = why;
+        return false;
+    }
+    if (opt_.on_event) opt_.on_event(fmt::format("{}; reconnecting (for up to {} s)", why, opt_.reconnect_timeout_s));
+    const double lost_at = now_s();
+    std::string last_error;
+    for (;;) {
+        if (opt_.stop && *opt_.stop) {
+            stopped_ = true;
+            return false;
         }
+        const double t = now_s();
+        if (opt_.duration_s > 0 && t - start_s_ >= opt_.duration_s) {
+            expired_ = true;
+            return false;
+        }
+        if (opt_.reconnect_timeout_s > 0 && t - lost_at >= opt_.reconnect_timeout_s) {
+            lost_ = fmt::format("{}; not back within {} s ({})", why, opt_.reconnect_timeout_s, last_error);
+            return false;
+        }
+        last_error = open_device(true);
+        if (last_error.empty()) {
+            ++reconnects_;
+            if (opt_.on_event)
+                opt_.on_event(fmt::format("device back after {:.1f} s (reconnection {}); capture goes on", now_s() - lost_at,
+                                          reconnects_));
+            return true;
+        }
+        // A signal (SIGINT) cuts the sleep short: the loop looks at the stop flag at once.
+        ::usleep(100000);
     }
-    start_s_ = now_s();
 }
 
 SerialSource::~SerialSource() {
@@ -151,15 +201,16 @@ std::size_t SerialSource::read_some(char* dst, std::size_t n) {
                 return static_cast<std::size_t>(got);
             }
             if (got < 0 && (errno == EAGAIN || errno == EINTR)) continue;
-            if (got < 0)
-                lost_ = fmt::format("device disappeared after {} bytes: {}", received_, std::strerror(errno));
-            else
-                lost_ = fmt::format("device disappeared after {} bytes (end of file)", received_);
-            return 0;
+            std::string why = got < 0 ? fmt::format("device disappeared after {} bytes: {}", received_, std::strerror(errno))
+                                      : fmt::format("device disappeared after {} bytes (end of file)", received_);
+            if (!wait_for_device(why)) return 0;
+            last = now_s();
+            continue;
         }
         if (p.revents & (POLLHUP | POLLERR | POLLNVAL)) {
-            lost_ = fmt::format("device disappeared after {} bytes (hang-up)", received_);
-            return 0;
+            if (!wait_for_device(fmt::format("device disappeared after {} bytes (hang-up)", received_))) return 0;
+            last = now_s();
+            continue;
         }
     }
 }

@@ -116,6 +116,16 @@ struct PtyPair {
         }
         ::close(fd);
     }
+    /// A new socat pair at the same paths: the device is back (as a USB adapter plugged in again).
+    void restart() {
+        kill_socat();
+        std::error_code ec;
+        fs::remove(a, ec);
+        fs::remove(b, ec);
+        socat = spawn({"socat", "pty,raw,echo=0,link=" + a.string(), "pty,raw,echo=0,link=" + b.string()});
+        REQUIRE(socat > 0);
+        REQUIRE(wait_until([&] { return fs::exists(a) && fs::exists(b); }, 5.0));
+    }
     void kill_socat() {
         if (socat > 0) {
             ::kill(socat, SIGTERM);
@@ -452,4 +462,140 @@ TEST_CASE("gpsd: a real gpsd reading NMEA from a socat pty, through gpspipe -w o
     CHECK(matched == from_gpsd.gpss.size());
     WARN("real gpsd 3.x: " << st.tpv << " TPV, " << from_gpsd.gpss.size() << " fixes, " << from_nmea.gpss.size()
                            << " NMEA fixes, matched " << matched);
+}
+
+TEST_CASE("serial: --reconnect reopens a device that vanishes and comes back at the same path") {
+    if (!have_socat()) {
+        WARN("socat not installed: live serial tests skipped");
+        return;
+    }
+    SECTION("the source reads on after the device is back") {
+        PtyPair pty("reconnect");
+        SerialOptions o;
+        o.reconnect = true;
+        o.reconnect_timeout_s = 10.0;
+        std::vector<std::string> events;
+        o.on_event = [&](const std::string& m) { events.push_back(m); };
+        SerialSource src(pty.a.string(), o);
+        const std::string all = nmea_bytes(6000);
+        const std::string first = all.substr(0, 2500), second = all.substr(2500);
+        pty.write_b(first);
+        char buf[4096];
+        std::string got;
+        while (got.size() < first.size()) {
+            std::size_t n = src.read_some(buf, sizeof buf);
+            REQUIRE(n > 0);
+            got.append(buf, n);
+        }
+        // The device vanishes while the reader waits, and is back 0.5 s later.
+        std::thread back([&] {
+            std::this_thread::sleep_for(std::chrono::milliseconds(200));
+            pty.kill_socat();
+            std::this_thread::sleep_for(std::chrono::milliseconds(500));
+            pty.restart();
+            // The reader opens the new pty within 100 ms; written before that, bytes would be lost.
+            std::this_thread::sleep_for(std::chrono::milliseconds(400));
+            pty.write_b(second);
+        });
+        while (got.size() < all.size()) {
+            std::size_t n = src.read_some(buf, sizeof buf);
+            if (n == 0) break;
+            got.append(buf, n);
+        }
+        back.join();
+        CHECK(got == all);
+        CHECK(src.lost().empty());
+        CHECK(src.reconnects() == 1);
+        CHECK(src.received() == all.size());
+        REQUIRE(events.size() == 2);
+        CHECK_THAT(events[0], Catch::Contains("device disappeared after 2500 bytes") && Catch::Contains("reconnecting"));
+        CHECK_THAT(events[1], Catch::Contains("device back after") && Catch::Contains("reconnection 1"));
+    }
+    SECTION("a device that stays away ends the input after the reconnect timeout") {
+        PtyPair pty("reconnect-timeout");
+        SerialOptions o;
+        o.reconnect = true;
+        o.reconnect_timeout_s = 0.5;
+        SerialSource src(pty.a.string(), o);
+        pty.write_b("$GPZDA,1*00\r\n");
+        char buf[64];
+        CHECK(src.read_some(buf, sizeof buf) == 13);
+        pty.kill_socat();
+        auto t0 = std::chrono::steady_clock::now();
+        CHECK(src.read_some(buf, sizeof buf) == 0);
+        double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        CHECK(took == Approx(0.5).margin(0.3));
+        CHECK_THAT(src.lost(), Catch::Contains("device disappeared after 13 bytes") && Catch::Contains("not back within 0.5 s"));
+        CHECK(src.reconnects() == 0);
+    }
+    SECTION("the stop flag ends the wait for a device") {
+        PtyPair pty("reconnect-stop");
+        volatile std::sig_atomic_t stop = 0;
+        SerialOptions o;
+        o.reconnect = true;
+        o.reconnect_timeout_s = 0;  // for ever
+        o.stop = &stop;
+        SerialSource src(pty.a.string(), o);
+        pty.kill_socat();
+        std::thread t([&] {
+            std::this_thread::sleep_for(std::chrono::milliseconds(400));
+            stop = 1;
+        });
+        char buf[64];
+        auto t0 = std::chrono::steady_clock::now();
+        CHECK(src.read_some(buf, sizeof buf) == 0);
+        t.join();
+        CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 1.5);
+        CHECK(src.stopped());
+        CHECK(src.lost().empty());
+    }
+}
+
+TEST_CASE("serial: imu-capture --device --reconnect goes on after the device is back; replay gives the same records") {
+    if (!have_socat()) {
+        WARN("socat not installed: live serial tests skipped");
+        return;
+    }
+    fs::path tool = tool_path();
+    if (!fs::exists(tool)) {
+        WARN("imu-capture not built (" << tool << "): tool-level serial tests skipped");
+        return;
+    }
+    const std::string all = nmea_bytes(8000);
+    const std::string first = all.substr(0, 4000), second = all.substr(4000);
+    PtyPair pty("tool-reconnect");
+    std::string out = (pty.dir / "live.jsonl").string(), err = (pty.dir / "live.err").string();
+    std::string raw = (pty.dir / "raw.nmea").string();
+    pid_t pid = spawn({tool.string(), "--device", pty.a.string(), "--reconnect", "--reconnect-timeout-s", "20", "--raw-log", raw,
+                       "-v", "-o", out},
+                      "/dev/null", err);
+    REQUIRE(pid > 0);
+    REQUIRE(wait_until([&] { return slurp(err).find("open at 115200 baud") != std::string::npos; }, 5.0));
+    pty.write_b(first);
+    REQUIRE(wait_until([&] { return slurp(raw).size() == first.size(); }, 5.0));
+    REQUIRE(wait_until([&] { return slurp(out).find("\"type\":\"gps\"") != std::string::npos; }, 5.0));
+    const std::string before_text = slurp(out);
+    const auto before = std::count(before_text.begin(), before_text.end(), '\n');
+    pty.kill_socat();
+    REQUIRE(wait_until([&] { return slurp(err).find("reconnecting") != std::string::npos; }, 5.0));
+    pty.restart();
+    REQUIRE(wait_until([&] { return slurp(err).find("device back after") != std::string::npos; }, 5.0));
+    pty.write_b(second);
+    REQUIRE(wait_until([&] { return slurp(raw).size() == all.size(); }, 5.0));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    ::kill(pid, SIGINT);
+    // A reconnection means bytes may be missing: the capture finishes with status 1.
+    CHECK(wait_for(pid, 5.0) == 1);
+    const std::string e = slurp(err);
+    CHECK_THAT(e, Catch::Contains("device disappeared after 4000 bytes"));
+    CHECK_THAT(e, Catch::Contains("1 reconnection(s)"));
+    CHECK_THAT(e, Catch::Contains("stopped by signal after 8000 bytes"));
+    CHECK(slurp(raw) == all);
+    const std::string live_text = slurp(out);
+    CHECK(std::count(live_text.begin(), live_text.end(), '\n') > before);
+    // Replay of the raw log (both halves, as received) gives the same records.
+    std::string rout = (pty.dir / "replay.jsonl").string();
+    pid_t rp = spawn({tool.string(), "--file", raw, "-o", rout});
+    CHECK(wait_for(rp, 10.0) == 0);
+    CHECK(slurp(rout) == live_text);
 }

@@ -17,6 +17,8 @@ struct ImuCaptureOptions {
     double duration_s = 0.0;           ///< --duration-s: stop a live capture after this long (0: never) [s]
     double timeout_s = 10.0;           ///< --timeout-s: a live source silent this long is an error (0: never) [s]
     std::string raw_log;               ///< --raw-log: save the exact bytes received from --device
+    bool reconnect = false;            ///< --reconnect: reopen a vanished --device and go on
+    double reconnect_timeout_s = 30.0; ///< --reconnect-timeout-s: give up after this long away (0: never) [s]
     std::string format = "auto";       ///< --format: auto, ulog, dataflash, nmea, rtklib, csv
     std::string imu_out;               ///< --imu: imu records to this file instead of -o
     std::string gps_out;               ///< --gps: gps records to this file instead of -o

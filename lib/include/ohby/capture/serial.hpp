@@ -4,6 +4,7 @@
 
 #include <csignal>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "ohby/capture/bytes.hpp"
@@ -17,6 +18,13 @@ struct SerialOptions {
     std::string raw_log;           ///< file receiving every byte read, unbuffered ("" for none)
     /// Checked while waiting: non-zero ends the input (SIGINT/SIGTERM handler).
     const volatile std::sig_atomic_t* stop = nullptr;
+    /// When the device disappears, try to reopen the same path (every 100 ms) and go on reading,
+    /// instead of ending the input.
+    bool reconnect = false;
+    /// Give up reconnecting after this long without the device (0: never) [s].
+    double reconnect_timeout_s = 30.0;
+    /// Told of each loss and each reconnection (a line for the user), when set.
+    std::function<void(const std::string&)> on_event;
 };
 
 /// True when `baud` is a rate termios defines (B50 ... B4000000).
@@ -24,9 +32,12 @@ bool serial_baud_supported(int baud);
 
 /// A serial device (or pty) in raw mode, 8 data bits, no parity, 1 stop bit, no flow control.
 /// read_some waits (poll) for bytes; it returns 0 (end of input) once the duration is over or the
-/// stop flag is set, and also when the device disappears (read error, end of file or hang-up: no
-/// reconnection is attempted), so that decoders finish what they hold; lost() then says why and
-/// the caller reports it (core::IoError). Throws core::UsageError for an unsupported baud rate,
+/// stop flag is set, and also when the device disappears (read error, end of file or hang-up), so
+/// that decoders finish what they hold; lost() then says why and the caller reports it
+/// (core::IoError). With options.reconnect a vanished device is reopened at the same path
+/// (same rate and mode) as soon as it is back, and reading goes on (reconnects() counts it); only
+/// when it stays away for reconnect_timeout_s does the input end as above. While it is away the
+/// stop flag and the duration still end the input; the silence timeout counts from the reconnection. Throws core::UsageError for an unsupported baud rate,
 /// core::UnavailableError when the device cannot be opened or configured, core::TimeoutError when
 /// nothing arrives for timeout_s, core::CantCreateError when the raw log cannot be created,
 /// core::IoError when it cannot be written.
@@ -46,8 +57,15 @@ public:
     bool expired() const { return expired_; }
     /// Why the device was lost ("" while it is there).
     const std::string& lost() const { return lost_; }
+    /// Times the device came back after vanishing (options.reconnect).
+    std::size_t reconnects() const { return reconnects_; }
 
 private:
+    /// Opens and configures the device; returns "" or, when `quiet`, why it failed (else throws).
+    std::string open_device(bool quiet);
+    /// After a loss: waits for the device to come back; false when it did not (lost_ is set).
+    bool wait_for_device(const std::string& why);
+
     int fd_ = -1;
     int log_fd_ = -1;
     std::string name_;
@@ -56,6 +74,7 @@ private:
     std::uint64_t received_ = 0;
     bool stopped_ = false, expired_ = false;
     std::string lost_;
+    std::size_t reconnects_ = 0;
 };
 
 }  // namespace ohby::capture
