@@ -2,6 +2,7 @@
 #include "ohby/plan/grid.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <string>
 
@@ -15,7 +16,11 @@ std::string cell_str(Cell c) {
     return "(" + std::to_string(c.x) + "," + std::to_string(c.y) + "," + std::to_string(c.z) + ")";
 }
 
+std::atomic<std::uint64_t> g_revision{0};
+
 }  // namespace
+
+void Grid::touch() noexcept { revision_ = ++g_revision; }
 
 Grid Grid::make_2d(int width, int height, double cell_m) {
     Grid g;
@@ -50,6 +55,7 @@ void Grid::init(int dims, int w, int h, int d, double cell_m, double layer_m) {
     cell_m_ = cell_m;
     layer_m_ = layer_m;
     const std::size_t n = std::size_t(pw_) * ph_ * pd_;
+    touch();
     blocked_.assign(n, 1);
     threat_.clear();
     threat_cells_ = 0;
@@ -122,6 +128,7 @@ void Grid::set_blocked(Cell c, bool is_blocked) {
     auto& b = blocked_[index(c)];
     if ((b != 0) == is_blocked) return;
     b = is_blocked ? 1 : 0;
+    touch();
     free_ = is_blocked ? free_ - 1 : free_ + 1;
     update_masks_around(c);
 }
@@ -131,6 +138,7 @@ void Grid::assign_blocked(const std::vector<std::uint8_t>& cells) {
         throw core::UsageError("occupancy of " + std::to_string(cells.size()) + " cells for a grid of " +
                                std::to_string(cell_count()));
     std::size_t k = 0;
+    touch();
     free_ = 0;
     for (int z = 0; z < d_; ++z)
         for (int y = 0; y < h_; ++y)
@@ -161,6 +169,7 @@ void Grid::set_threat(Cell c, double threat) {
         threat_.assign(blocked_.size(), 0.0f);
     }
     float& t = threat_[index(c)];
+    touch();
     if (t > 0.0f) --threat_cells_;
     t = float(threat);
     if (t > 0.0f) ++threat_cells_;

@@ -16,6 +16,9 @@
 // around n, so it is computed once per (d, occupancy) and cached by the search (across queries
 // and grids). A jump along d stops at the goal, at a cell with a forced successor, or at a cell
 // from which a jump along a proper sub-move of d stops (recursively, at most three levels).
+// Straight and planar diagonal jumps read per-grid tables (JPS+ style, rebuilt when
+// Grid::revision changes; 36 bytes per cell in 3D), so only a cube-diagonal jump scans, with
+// O(1) checks per step.
 //
 // Uniform cost and isotropic cells only (the tie rule assumes the costs 1, sqrt 2, sqrt 3);
 // jps.cpp runs A* otherwise. Optimality is checked against A* on the Moving AI Simple.3dmap
@@ -63,6 +66,11 @@ struct Jps3dSearch::Impl {
     std::uint32_t all_moves = kAll26;              ///< mask with every move legal
     std::unordered_map<std::uint32_t, std::uint32_t> forced_cache;  ///< key (d << 27) | occupancy
 
+    std::array<int, 26> slot{};                   ///< jump table of a straight or planar move, else -1
+    std::array<std::vector<std::uint16_t>, 18> runs;
+    std::uint64_t runs_revision = 0;
+    bool use_runs = false;
+
     Grid::Index goal = 0;
     SearchSpace* ss = nullptr;
     Cell goal_cell;
@@ -71,7 +79,10 @@ struct Jps3dSearch::Impl {
         const bool same = grid == &g && blk == g.blocked_data() && sx == g.stride(0) && sy == g.stride(1) &&
                           sz == g.stride(2) && nm == g.move_count();
         grid = &g;
-        if (same) return;
+        if (same) {
+            if (runs_revision != g.revision()) build_runs(g);
+            return;
+        }
         blk = g.blocked_data();
         sx = g.stride(0);
         sy = g.stride(1);
@@ -108,6 +119,7 @@ struct Jps3dSearch::Impl {
         }
         forced_cache.clear();
         for (int d = 0; d < nm; ++d) forced_free[std::size_t(d)] = compute_forced(d, 0);
+        build_runs(g);
     }
 
     // ---- forced successors from the local occupancy (see the file comment) ----
@@ -209,20 +221,102 @@ struct Jps3dSearch::Impl {
 
     // ---- jumping ----
 
-    /// Jump from n along d; returns the jump point or kNone.
-    Grid::Index jump(Grid::Index n, int d) {
-        const std::uint32_t bit = std::uint32_t(1) << d;
+    /// Jump from n = (x,y,z) along d; returns the jump point or kNone.
+    Grid::Index jump(Grid::Index n, int x, int y, int z, int d) {
+        const int dx = ddx[std::size_t(d)], dy = ddy[std::size_t(d)], dz = ddz[std::size_t(d)];
         const std::ptrdiff_t o = off[std::size_t(d)];
+        if (order[std::size_t(d)] == 1 && use_runs) {
+            // Straight: the run table gives the free steps and whether a forced cell ends them.
+            const std::uint16_t v = runs[std::size_t(slot[std::size_t(d)])][n];
+            const int k = v >> 1;
+            int t = -1;  // steps to the goal when it lies on the ray
+            if (dx != 0) {
+                if (y == goal_cell.y && z == goal_cell.z) t = (goal_cell.x - x) * dx;
+            } else if (dy != 0) {
+                if (x == goal_cell.x && z == goal_cell.z) t = (goal_cell.y - y) * dy;
+            } else if (x == goal_cell.x && y == goal_cell.y) {
+                t = (goal_cell.z - z) * dz;
+            }
+            if (t >= 1 && t <= k) return goal;
+            return (v & 1u) ? Grid::Index(std::ptrdiff_t(n) + k * o) : kNone;
+        }
+        if (order[std::size_t(d)] == 2 && use_runs) {
+            // Planar diagonal: the table ends the run where a forced cell or a straight jump point
+            // is met; the goal stops it (conservatively) at the first step from which a straight
+            // sub-jump could reach it: the step where it shares a coordinate with the goal.
+            const std::uint16_t v = runs[std::size_t(slot[std::size_t(d)])][n];
+            const int k = v >> 1;
+            int t1 = -1, t2 = -1;  // steps to the goal's coordinate on the two moving axes
+            bool plane;
+            if (dz == 0) {
+                plane = z == goal_cell.z;
+                t1 = (goal_cell.x - x) * dx;
+                t2 = (goal_cell.y - y) * dy;
+            } else if (dy == 0) {
+                plane = y == goal_cell.y;
+                t1 = (goal_cell.x - x) * dx;
+                t2 = (goal_cell.z - z) * dz;
+            } else {
+                plane = x == goal_cell.x;
+                t1 = (goal_cell.y - y) * dy;
+                t2 = (goal_cell.z - z) * dz;
+            }
+            int t = -1;
+            if (plane) {
+                if (t1 >= 1 && t2 >= t1) t = t1;
+                if (t2 >= 1 && t1 >= t2) t = t2;
+            }
+            if (t >= 1 && t <= k) return Grid::Index(std::ptrdiff_t(n) + t * o);
+            return (v & 1u) ? Grid::Index(std::ptrdiff_t(n) + k * o) : kNone;
+        }
+        const std::uint32_t bit = std::uint32_t(1) << d;
         const int ns = nsub[std::size_t(d)];
         for (;;) {
             if (!(grid->moves_from(n) & bit)) return kNone;
             const Grid::Index m = Grid::Index(std::ptrdiff_t(n) + o);
+            x += dx;
+            y += dy;
+            z += dz;
             if (m == goal) return m;
             if (forced_at(m, d) & grid->moves_from(m)) return m;
             for (int k = 0; k < ns; ++k)
-                if (jump(m, sub[std::size_t(d)][std::size_t(k)]) != kNone) return m;
+                if (jump(m, x, y, z, sub[std::size_t(d)][std::size_t(k)]) != kNone) return m;
             n = m;
         }
+    }
+
+    /// Jump tables of the straight and planar diagonal moves (JPS+, Harabor & Grastien 2012,
+    /// without the goal): entry = 2 k + f, k free steps from the cell, f = 1 when the k-th cell
+    /// is a jump point (a forced successor; for a diagonal, also a straight sub-jump that finds
+    /// one), 0 when the run ends at an obstacle. Straight tables are built first.
+    void build_runs(const Grid& g) {
+        runs_revision = g.revision();
+        use_runs = std::max({g.width(), g.height(), g.depth()}) < 32000;
+        if (!use_runs) return;
+        const std::size_t n = g.index_count();
+        int slots = 0;
+        for (int d = 0; d < nm; ++d) slot[std::size_t(d)] = order[std::size_t(d)] <= 2 ? slots++ : -1;
+        for (int ord = 1; ord <= 2; ++ord)
+            for (int d = 0; d < nm; ++d) {
+                if (order[std::size_t(d)] != ord) continue;
+                std::vector<std::uint16_t>& r = runs[std::size_t(slot[std::size_t(d)])];
+                r.assign(n, 0);
+                const std::uint32_t bit = std::uint32_t(1) << d;
+                const std::ptrdiff_t o = off[std::size_t(d)];
+                const std::vector<std::uint16_t>* s0 = ord == 2 ? &runs[std::size_t(slot[std::size_t(sub[std::size_t(d)][0])])] : nullptr;
+                const std::vector<std::uint16_t>* s1 = ord == 2 ? &runs[std::size_t(slot[std::size_t(sub[std::size_t(d)][1])])] : nullptr;
+                auto one = [&](std::size_t i) {
+                    if (!(g.moves_from(Grid::Index(i)) & bit)) return;
+                    const Grid::Index m = Grid::Index(std::ptrdiff_t(i) + o);
+                    bool stop = (forced_at(m, d) & g.moves_from(m)) != 0;
+                    if (s0 && (((*s0)[m] & 1u) || ((*s1)[m] & 1u))) stop = true;
+                    r[i] = stop ? std::uint16_t(3) : std::uint16_t(r[m] + 2);
+                };
+                if (o > 0)
+                    for (std::size_t i = n; i-- > 0;) one(i);
+                else
+                    for (std::size_t i = 0; i < n; ++i) one(i);
+            }
     }
 
     void push_successor(Grid::Index from, double g, int d, Grid::Index to) {
@@ -250,19 +344,20 @@ struct Jps3dSearch::Impl {
             if (it.i == goal) return true;
             const Grid::Index n = it.i;
             const Grid::Index p = space.parent(n);
+            const Cell cn = g.cell(n);
             std::uint32_t succ;
             int d = -1;
             if (p == n) {
                 succ = g.moves_from(n);
             } else {
-                const Cell cn = g.cell(n), cp = g.cell(p);
+                const Cell cp = g.cell(p);
                 d = dir_of_cube[std::size_t(cube_id(sgn(cn.x - cp.x), sgn(cn.y - cp.y), sgn(cn.z - cp.z)))];
                 succ = (natural[std::size_t(d)] | forced_at(n, d)) & g.moves_from(n);
             }
             while (succ) {
                 const int e = __builtin_ctz(succ);
                 succ &= succ - 1;
-                push_successor(n, gi, e, jump(n, e));
+                push_successor(n, gi, e, jump(n, cn.x, cn.y, cn.z, e));
             }
         }
         return false;
@@ -287,10 +382,11 @@ void JumpGenerator::successors(Grid::Index n, int dir, std::vector<JumpSuccessor
     out.clear();
     std::uint32_t succ = j.grid->moves_from(n);
     if (dir >= 0) succ &= j.natural[std::size_t(dir)] | j.forced_at(n, dir);
+    const Cell c = j.grid->cell(n);
     while (succ) {
         const int e = __builtin_ctz(succ);
         succ &= succ - 1;
-        const Grid::Index m = j.jump(n, e);
+        const Grid::Index m = j.jump(n, c.x, c.y, c.z, e);
         if (m != kNone) out.push_back(JumpSuccessor{m, e});
     }
 }

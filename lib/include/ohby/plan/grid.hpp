@@ -74,6 +74,9 @@ public:
     bool has_threat() const noexcept { return threat_cells_ > 0; }
     /// Number of free cells.
     std::size_t free_count() const noexcept { return free_; }
+    /// Changes on every mutation and differs between grids built or changed separately (copies
+    /// share it): planners key per-grid precomputation on it.
+    std::uint64_t revision() const noexcept { return revision_; }
     /// True when every axis has the same cell size (octile heuristics apply).
     bool isotropic() const noexcept { return dims_ == 2 || cell_m_ == layer_m_; }
 
@@ -121,6 +124,8 @@ private:
     std::vector<std::vector<std::ptrdiff_t>> box_;
     std::size_t threat_cells_ = 0;
     std::size_t free_ = 0;
+    std::uint64_t revision_ = 0;
+    void touch() noexcept;  ///< new revision_
 };
 
 }  // namespace ohby::plan
