@@ -18,6 +18,11 @@ int main(int argc, char** argv) {
     cmd.add_option("--imu-rate-hz", opt.imu_rate_hz, "IMU sample rate [Hz]")->capture_default_str()->check(CLI::Range(100.0, 1000.0));
     cmd.add_option("--truth-rate-hz", opt.truth_rate_hz, "Truth nav record rate, 0 for none [Hz]")->capture_default_str()->check(CLI::Range(0.0, 1000.0));
     cmd.add_option("--transition-s", opt.transition_s, "Ramp time of segments that give none [s]")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd.add_option("--vehicle", opt.vehicle,
+                   "Attitude along a profile: multirotor (level, tilting to accelerate) or fixed-wing (nose on the "
+                   "velocity: pitch = flight-path angle; speed must stay >= 1 m/s)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"multirotor", "fixed-wing"}));
 
     auto* g = "IMU errors (a grade preset, then any parameter overridden)";
     cmd.add_option("--imu-grade", opt.imu_grade, "perfect, consumer, industrial, tactical, navigation")

@@ -101,6 +101,10 @@ sim::Motion read_motion(const NavSimOptions& opt, const cli::Common& common, cor
         }
     }
     if (!points.empty()) {
+        if (opt.vehicle == "fixed-wing") {
+            throw core::UsageError("--vehicle fixed-wing is for motion profiles: a mission stops and turns on the spot at "
+                                   "its way-points, which a fixed wing cannot");
+        }
         sim::MissionOptions mo = opt.mission;
         mo.transition_s = opt.transition_s;
         return sim::mission_motion(points, mo);
@@ -111,6 +115,7 @@ sim::Motion read_motion(const NavSimOptions& opt, const cli::Common& common, cor
     sim::MotionOptions mo;
     mo.transition_s = opt.transition_s;
     mo.climb_rate_mps = opt.mission.climb_rate_mps;
+    mo.attitude = opt.vehicle == "fixed-wing" ? sim::Attitude::fixed_wing : sim::Attitude::multirotor;
     return sim::Motion::from_segments(segments, mo);
 }
 

@@ -207,7 +207,20 @@ Motion Motion::from_segments(const std::vector<Segment>& segments, const MotionO
         throw field_error(s0, "lat_deg", "the simulator does not fly within 1 deg of a pole");
     }
     Motion m(s0.t_s.value_or(0.0), llh, s0.yaw_rad.value_or(0.0), s0.speed_mps.value_or(0.0));
-    for (std::size_t i = 1; i < segments.size(); ++i) m.append(segments[i], options);
+    m.attitude_ = options.attitude;
+    // Speed ramps are monotonic, so checking each segment's end speed bounds the whole channel.
+    auto fast_enough = [&](const Segment& s) {
+        if (options.attitude != Attitude::fixed_wing || m.speed_end_mps() >= min_fixed_wing_speed_mps) return;
+        throw field_error(s, s.kind == "start" || s.kind == "speed" ? "speed_mps" : "kind",
+                          "a fixed-wing profile must keep a horizontal speed of at least " +
+                              detail::num(min_fixed_wing_speed_mps) + " m/s (its pitch is the flight-path angle); this " +
+                              s.kind + " segment ends at " + detail::num(m.speed_end_mps()) + " m/s");
+    };
+    fast_enough(s0);
+    for (std::size_t i = 1; i < segments.size(); ++i) {
+        m.append(segments[i], options);
+        fast_enough(segments[i]);
+    }
     return m;
 }
 
@@ -222,8 +235,14 @@ Kinematics Motion::at(double t_s) const {
     // Coordinated turn: tan(roll) = u r / g0; roll rate by the chain rule.
     const double g = core::g0_mps2;
     const double c = u.v * r.v / g, dc = (u.d1 * r.v + u.v * r.d1) / g;
-    // Multirotor pitch: tilt to accelerate, tan(pitch) = -(du/dt) / g0.
-    const double p = 0.0 - u.d1 / g, dp = 0.0 - u.d2 / g;  // 0.0 - x: no negative zero at rest
+    // Multirotor pitch: tilt to accelerate, tan(pitch) = -(du/dt) / g0. Fixed wing: the nose on
+    // the velocity, tan(pitch) = -vd / u (flight-path angle, Groves (2013) section 2.4.6; Stevens
+    // & Lewis (2003) eq. 2.4-14 with zero angle of attack), whose rate is by the quotient rule.
+    double p = 0.0 - u.d1 / g, dp = 0.0 - u.d2 / g;  // 0.0 - x: no negative zero at rest
+    if (attitude_ == Attitude::fixed_wing) {
+        p = 0.0 - vd.v / u.v;
+        dp = 0.0 - (vd.d1 * u.v - vd.v * u.d1) / (u.v * u.v);
+    }
     k.euler.roll_rad = std::atan(c);
     k.euler.pitch_rad = std::atan(p);
     k.euler.yaw_rad = math::wrap_pi(yaw);

@@ -22,6 +22,7 @@ struct NavSimOptions {
     double truth_rate_hz = 10.0;     ///< truth nav rate [Hz], 0 = none
     std::uint64_t seed = 1;          ///< seed of every random draw
     double transition_s = 2.0;       ///< default ramp time of profile segments [s]
+    std::string vehicle = "multirotor";  ///< attitude model of a profile: multirotor, fixed-wing
     // IMU errors (grade preset, then per-parameter overrides).
     std::string imu_grade = "perfect";
     std::vector<double> gyro_bias_dph, accel_bias_mg;               ///< X Y Z

@@ -79,11 +79,22 @@ struct Segment {
     std::string where;                     ///< "file:line" for error messages
 };
 
+/// How the body is oriented along the path.
+enum class Attitude {
+    multirotor,  ///< level but for tilting to accelerate: tan(pitch) = -(du/dt) / g0
+    fixed_wing,  ///< nose along the velocity: pitch = flight-path angle atan(-vd / u)
+};
+
 /// Defaults of the profile builder.
 struct MotionOptions {
     double transition_s = 2.0;     ///< ramp time of a segment that gives none [s]
     double climb_rate_mps = 2.0;   ///< vertical speed of a climb with to_h_m and no vd_mps [m/s]
+    Attitude attitude = Attitude::multirotor;  ///< attitude model (fixed_wing needs u >= min_fixed_wing_speed_mps)
 };
+
+/// Slowest horizontal speed a fixed-wing profile may reach (the flight-path angle is undefined
+/// at rest) [m/s].
+constexpr double min_fixed_wing_speed_mps = 1.0;
 
 /// Kinematic truth at one instant (everything but the position, which is integrated).
 struct Kinematics {
@@ -132,6 +143,7 @@ private:
     geo::Llh start_;
     double yaw0_rad_ = 0.0;
     Channel u_, vd_, r_;
+    Attitude attitude_ = Attitude::multirotor;
 };
 
 }  // namespace ohby::sim
