@@ -400,6 +400,10 @@ std::size_t decode(capture::InputFormat fmt_in, capture::ByteReader& in, capture
             if (st.truncated_bytes > 0)
                 report.warn(fmt::format("{}: the last message is cut off ({} bytes ignored)", src.name(), st.truncated_bytes));
             skipped += st.corrupt + (st.truncated_bytes > 0 ? 1 : 0) + st.not_finite;
+            if (st.info_dropped + st.params_dropped > 0)
+                report.warn(fmt::format("{}: {} info and {} parameter message(s) beyond the decoder's bounds skipped", src.name(),
+                                        st.info_dropped, st.params_dropped));
+            skipped += st.info_dropped + st.params_dropped;
             if (!ulog_topics.empty() && st.nav == 0)
                 report.warn(fmt::format("{}: no nav records: the log lacks samples of the attitude, position or velocity topics", src.name()));
             break;

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <map>
 #include <memory>
+#include <unordered_map>
 
 #include <fmt/format.h>
 
@@ -23,6 +24,15 @@ namespace {
 
 constexpr std::uint8_t sync_magic[8] = {0x2F, 0x73, 0x13, 0x20, 0x25, 0x0C, 0xBB, 0x12};
 constexpr int max_nesting = 32;
+// Bounds on what a log can make the decoder hold (real PX4 logs: ~50 info keys, ~1500
+// parameters, ~300 formats and subscriptions). Info and parameters beyond them are counted and
+// skipped; formats and subscriptions beyond them are an error (the data could not be decoded).
+constexpr std::size_t max_info_keys = 1024;
+constexpr std::size_t max_info_bytes = std::size_t{16} << 20;
+constexpr std::size_t max_params = 100000;
+constexpr std::size_t max_formats = 65536;
+constexpr std::size_t max_subscriptions = 65536;
+constexpr std::size_t max_flat_fields = 4000000;
 
 enum class Basic : std::uint8_t { i8, u8, i16, u16, i32, u32, i64, u64, f32, f64, boolean, chr, none };
 
@@ -444,7 +454,10 @@ private:
             ff.type = std::string(t);
             f.fields.push_back(std::move(ff));
         }
-        formats_[std::string(s.substr(0, colon))] = std::move(f);
+        std::string fname(s.substr(0, colon));
+        if (formats_.size() >= max_formats && formats_.find(fname) == formats_.end())
+            corrupt_error(at, fmt::format("more than {} format definitions: not a log this decoder holds", max_formats));
+        formats_[std::move(fname)] = std::move(f);
         return true;
     }
 
@@ -490,6 +503,10 @@ private:
             min_size = flat.back().offset;
             flat.pop_back();
         }
+        flat_fields_ += flat.size();
+        if (subs_.size() >= max_subscriptions || flat_fields_ > max_flat_fields)
+            corrupt_error(at, fmt::format("more than {} subscriptions or {} fields in all: not a log this decoder holds",
+                                          max_subscriptions, max_flat_fields));
         auto sub = std::make_unique<Sub>();
         sub->min_size = min_size;
         sub->max_size = size;
@@ -847,16 +864,41 @@ private:
         const std::uint8_t* v = p + o + 1 + klen;
         std::size_t vn = n - o - 1 - klen;
         if (multiple) {
-            auto it = std::find_if(st_.info_multiple.begin(), st_.info_multiple.end(), [&](auto& kv) { return kv.first == key; });
-            if (it == st_.info_multiple.end()) st_.info_multiple.emplace_back(key, 1);
-            else if (p[0] == 0) ++it->second;
+            auto it = multi_index_.find(key);
+            if (it != multi_index_.end()) {
+                if (p[0] == 0) ++st_.info_multiple[it->second].second;
+                return true;
+            }
+            if (!keep_info(key.size(), at)) return true;
+            multi_index_.emplace(key, st_.info_multiple.size());
+            st_.info_multiple.emplace_back(key, 1);
             return true;
         }
         std::string value = fmt_info_value(tk.substr(0, sp), v, vn);
-        auto it = std::find_if(st_.info.begin(), st_.info.end(), [&](auto& kv) { return kv.first == key; });
-        if (it == st_.info.end()) st_.info.emplace_back(std::move(key), std::move(value));
-        else it->second = std::move(value);
+        auto it = info_index_.find(key);
+        if (it != info_index_.end()) {
+            std::string& old = st_.info[it->second].second;
+            if (value.size() > old.size() && !keep_info(value.size() - old.size(), at, false)) return true;
+            old = std::move(value);
+            return true;
+        }
+        if (!keep_info(key.size() + value.size(), at)) return true;
+        info_index_.emplace(key, st_.info.size());
+        st_.info.emplace_back(std::move(key), std::move(value));
         return true;
+    }
+
+    /// Whether `bytes` more of info may be held (keys and values, 'I' and 'M'); else the message
+    /// is counted as dropped, with one warning.
+    bool keep_info(std::size_t bytes, std::uint64_t at, bool new_key = true) {
+        if ((!new_key || info_index_.size() + multi_index_.size() < max_info_keys) && info_bytes_ + bytes <= max_info_bytes) {
+            info_bytes_ += bytes;
+            return true;
+        }
+        if (st_.info_dropped++ == 0)
+            sink_.warn(fmt::format("{}: more than {} info keys or {} MiB of info: further info messages skipped (counted)",
+                                   where_at(in_, at), max_info_keys, max_info_bytes >> 20));
+        return false;
     }
 
     bool param(const std::uint8_t* p, std::size_t n, std::uint64_t at) {
@@ -873,9 +915,19 @@ private:
         }
         double v = value_at(p + 1 + p[0], b);
         std::string key(tk.substr(sp + 1));
-        auto it = std::find_if(st_.params.begin(), st_.params.end(), [&](auto& kv) { return kv.first == key; });
-        if (it == st_.params.end()) st_.params.emplace_back(std::move(key), v);
-        else it->second = v;
+        auto it = param_index_.find(key);
+        if (it != param_index_.end()) {
+            st_.params[it->second].second = v;
+            return true;
+        }
+        if (st_.params.size() >= max_params) {
+            if (st_.params_dropped++ == 0)
+                sink_.warn(fmt::format("{}: more than {} parameters: further parameters skipped (counted)", where_at(in_, at),
+                                       max_params));
+            return true;
+        }
+        param_index_.emplace(key, st_.params.size());
+        st_.params.emplace_back(std::move(key), v);
         return true;
     }
 
@@ -899,6 +951,9 @@ private:
     std::vector<std::unique_ptr<Sub>> subs_;
     std::vector<int> index_;
     std::vector<std::uint64_t> boundaries_;
+    std::unordered_map<std::string, std::size_t> info_index_, multi_index_, param_index_;  // key -> index in st_
+    std::size_t info_bytes_ = 0;   // info keys and values held [bytes]
+    std::size_t flat_fields_ = 0;  // flattened fields of all subscriptions
     bool in_data_ = false;
     bool have_vehicle_gps_ = false;
     bool warned_msl_ = false;

@@ -66,6 +66,8 @@ struct UlogStats {
     std::vector<std::pair<std::string, std::size_t>> info_multiple;  ///< 'M' key -> entries
     std::vector<std::pair<std::string, double>> params;      ///< initial parameters
     std::size_t params_changed = 0;    ///< 'P' messages in the data section
+    std::size_t info_dropped = 0;      ///< 'I'/'M' messages beyond 1024 keys or 16 MiB, skipped
+    std::size_t params_dropped = 0;    ///< initial parameters beyond 100000, skipped
     std::size_t default_params = 0;    ///< 'Q' messages
     std::vector<UlogTopic> topics;     ///< subscriptions, in order of appearance
     std::size_t dropouts = 0;
@@ -91,8 +93,10 @@ struct UlogStats {
 };
 
 /// Decodes a whole ULog stream from `in` into `sink`. Throws core::DataError for an input that is
-/// not ULog, an unknown incompatible flag, a nested-type cycle, and (without keep_going) corrupt
-/// or truncated messages; the message names the byte offset.
+/// not ULog, an unknown incompatible flag, a nested-type cycle, more than 65536 formats or
+/// subscriptions or 4 million subscribed fields (memory held is bounded: info and parameters
+/// beyond their bounds are counted and skipped), and (without keep_going) corrupt or truncated
+/// messages; the message names the byte offset.
 UlogStats decode_ulog(ByteReader& in, Sink& sink, const UlogOptions& options = {});
 
 /// True when `topic` is one the nav output knows (see UlogOptions::nav_topics).
