@@ -87,11 +87,12 @@ struct Source {
     std::string line;
     bool have = false;
     bool done = false;
+    bool imu_lines = true;  ///< keep the text of imu records (for passing them through)
     void fill() {
         if (have || done) return;
         if (in.reader->next(r)) {
             have = true;
-            line = std::string(in.reader->line());
+            if (imu_lines || !std::holds_alternative<rec::Imu>(r)) line = std::string(in.reader->line());
         } else {
             done = true;
         }
@@ -157,9 +158,17 @@ public:
         for (const std::string& w : opt_.gps_outages) outages_.push_back(parse_interval(w, "--gps-outage"));
     }
 
+    /// file:line of the record last read, as io::RecordReader::where() names it.
+    std::string where() const {
+        if (!where_lines_) return {};
+        return where_line_ ? fmt::format("{}:{}", where_lines_->name(), where_line_) : where_lines_->name();
+    }
+
     int run() {
-        sources_.push_back(Source{open_input(common_.input, common_, report_), {}, {}, false, false});
-        if (!opt_.gps_file.empty()) sources_.push_back(Source{open_input(opt_.gps_file, common_, report_), {}, {}, false, false});
+        sources_.push_back(Source{open_input(common_.input, common_, report_), {}, {}, false, false, !opt_.drop_imu});
+        if (!opt_.gps_file.empty()) {
+            sources_.push_back(Source{open_input(opt_.gps_file, common_, report_), {}, {}, false, false, !opt_.drop_imu});
+        }
         out_ = open_output(common_, "kf-fuse", "nav");
         if (!opt_.innovations.empty()) {
             cli::Common ic = common_;
@@ -175,7 +184,9 @@ public:
                 header_done = true;
                 if (s->in.reader->has_header()) out_.writer->header().time = s->in.reader->header().time;
             }
-            where_ = s->in.reader->where();
+            // Only the position: formatting where() for every record cost 7 % of the run time.
+            where_lines_ = s->in.lines.get();
+            where_line_ = s->in.lines->line_no();
             if (!outages_written_) write_outages();
             on_record(std::move(s->r), std::move(s->line), s->in.reader->format());
             s->have = false;
@@ -183,12 +194,12 @@ public:
         drain(true);
         if (!started_) {
             if (aligning_) {
-                throw core::DataError(where_, fmt::format("input ended after {:.3f} s of the {:.3f} s alignment window; "
+                throw core::DataError(where(), fmt::format("input ended after {:.3f} s of the {:.3f} s alignment window; "
                                                           "give a shorter --align-s or the initial attitude",
                                                           window_.duration_s(), opt_.align_s));
             }
-            if (imu_seen_ == 0) throw core::DataError(where_, "no imu records in the input");
-            throw core::DataError(where_, "no initial position: no gps or nav record; give --lat-deg --lon-deg --h-m");
+            if (imu_seen_ == 0) throw core::DataError(where(), "no imu records in the input");
+            throw core::DataError(where(), "no initial position: no gps or nav record; give --lat-deg --lon-deg --h-m");
         }
         if (opt_.smooth) {
             report_.info(fmt::format("smoothing {} epochs ({:.1f} MiB)", filter_->smoother_epochs(),
@@ -301,11 +312,11 @@ private:
         } else if (opt_.gps_pos_std_m > 0) {
             f.pos_std_n.setConstant(opt_.gps_pos_std_m);
         } else {
-            throw core::DataError(where_, fmt::format("gps record at t = {} s has no pos_n/e/d_std_m; give --gps-pos-std-m", g.t_s));
+            throw core::DataError(where(), fmt::format("gps record at t = {} s has no pos_n/e/d_std_m; give --gps-pos-std-m", g.t_s));
         }
         for (int i = 0; i < 3; ++i) {
             if (!(f.pos_std_n[i] > 0.0)) {
-                throw core::DataError(where_, fmt::format("gps record at t = {} s: position std {} m is not > 0", g.t_s, f.pos_std_n[i]));
+                throw core::DataError(where(), fmt::format("gps record at t = {} s: position std {} m is not > 0", g.t_s, f.pos_std_n[i]));
             }
         }
         // The ZUPT speed test uses the reported speed whether or not the velocity is fused.
@@ -314,7 +325,7 @@ private:
         if (!opt_.no_gps_vel && g.vn_mps && g.ve_mps && g.vd_mps) {
             double sd = g.vel_std_mps.value_or(opt_.gps_vel_std_mps);
             if (g.vel_std_mps && !(*g.vel_std_mps > 0.0)) {
-                throw core::DataError(where_, fmt::format("gps record at t = {} s: velocity std {} m/s is not > 0", g.t_s, *g.vel_std_mps));
+                throw core::DataError(where(), fmt::format("gps record at t = {} s: velocity std {} m/s is not > 0", g.t_s, *g.vel_std_mps));
             }
             if (sd > 0) {
                 f.v_ea_n = Eigen::Vector3d(*g.vn_mps, *g.ve_mps, *g.vd_mps);
@@ -369,17 +380,17 @@ private:
         s.dt_s = imu.dt_s;
         s.w_ib_b = Eigen::Vector3d(imu.wx_radps, imu.wy_radps, imu.wz_radps);
         s.f_ib_b = Eigen::Vector3d(imu.fx_mps2, imu.fy_mps2, imu.fz_mps2);
-        if (!(s.dt_s > 0)) throw core::DataError(where_, fmt::format("imu record at t = {} s: dt_s {} is not > 0", s.t_s, s.dt_s));
+        if (!(s.dt_s > 0)) throw core::DataError(where(), fmt::format("imu record at t = {} s: dt_s {} is not > 0", s.t_s, s.dt_s));
         if (last_t_) {
             const double gap = (s.t_s - s.dt_s) - *last_t_;
             // A duplicated or overlapping sample would integrate the same motion twice (as in ins-run).
             if (-gap > 0.5 * s.dt_s) {
-                throw core::DataError(where_, fmt::format(
+                throw core::DataError(where(), fmt::format(
                     "field \"t_s\": imu sample {} s (dt {} s) starts {:.6g} s before the previous one ended at {} s "
                     "(a duplicated or overlapping record)", s.t_s, s.dt_s, -gap, *last_t_));
             }
             if (gap > opt_.max_gap_s) {
-                throw core::DataError(where_, fmt::format("gap of {:.6g} s in the imu samples before t = {} s (--max-gap-s {})",
+                throw core::DataError(where(), fmt::format("gap of {:.6g} s in the imu samples before t = {} s (--max-gap-s {})",
                                                           gap, s.t_s, opt_.max_gap_s));
             }
         }
@@ -429,7 +440,7 @@ private:
         window_.add(s.w_ib_b, s.f_ib_b, s.dt_s);
         const double tol_w = deg2rad(opt_.align_gyro_tol_dps);
         if (window_.max_f_deviation_mps2() > opt_.align_accel_tol_mps2 || window_.max_w_radps() > tol_w) {
-            throw core::DataError(where_, fmt::format(
+            throw core::DataError(where(), fmt::format(
                 "motion during the alignment window ({:.3f} s in: f moves {:.3g} m/s^2 from its mean, tolerance {}; "
                 "|w| up to {:.3g} deg/s, tolerance {}); start at a stationary interval or give --roll-deg --pitch-deg --yaw-deg",
                 window_.duration_s(), window_.max_f_deviation_mps2(), opt_.align_accel_tol_mps2,
@@ -437,7 +448,7 @@ private:
         }
         if (window_.duration_s() + 1e-9 < opt_.align_s) return;
         if (!pos_) {
-            throw core::DataError(where_, "no initial position at the end of the alignment window: give --lat-deg --lon-deg "
+            throw core::DataError(where(), "no initial position at the end of the alignment window: give --lat-deg --lon-deg "
                                           "--h-m or a gps record within the window");
         }
         math::Euler e = ins::level(window_.mean_f_ib_b(), *pos_, opt_.yaw_deg ? deg2rad(*opt_.yaw_deg) : 0.0);
@@ -718,7 +729,8 @@ private:
     std::unique_ptr<kf::Filter> filter_;
     std::vector<Source> sources_;
     Output out_, innov_;
-    std::string where_;
+    const io::LineReader* where_lines_ = nullptr;  ///< source of the record last read (messages)
+    std::size_t where_line_ = 0;                   ///< ... and its line
     std::deque<Pending> pending_;
     std::vector<Pending> held_;
     std::deque<kf::GpsFix> fixes_;
