@@ -218,6 +218,8 @@ private:
             ss_.trace(grid.index(goal), path_);
             r.cells.clear();
             for (Grid::Index i : path_) r.cells.push_back(grid.cell(i));
+            // Jump points offer fewer parents than cells: string pulling recovers part of it.
+            r.cells = smooth_path(grid, r.cells);
             r.length_m = polyline_length_m(grid, r.cells);
         }
         // The optimal grid path bounds the any-angle length (see the file comment).

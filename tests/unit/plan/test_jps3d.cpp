@@ -122,3 +122,25 @@ TEST_CASE("3D JPS: every shared Simple.3dmap scenario", "[plan][jps3d][movingai]
     CHECK(b.solved == b.scenarios);
     CHECK(b.mismatches.empty());
 }
+
+TEST_CASE("3D JPS: a reused planner follows changes of the grid", "[plan][jps3d]") {
+    // The jump tables are per grid revision: blocking the path must change the next answer.
+    Grid g = Grid::make_3d(16, 16, 8);
+    auto jps = make_planner(Algorithm::jps);
+    auto astar = make_planner(Algorithm::astar);
+    const Cell s{1, 8, 4}, t{14, 8, 4};
+    const PlanResult before = jps->plan(g, s, t);
+    REQUIRE(before.ok());
+    CHECK(before.length_m == Approx(13.0));
+    for (int y = 0; y < 16; ++y)
+        for (int z = 0; z < 7; ++z) g.set_blocked(Cell{8, y, z}, true);  // a wall, open on top
+    const PlanResult after = jps->plan(g, s, t);
+    const PlanResult opt = astar->plan(g, s, t);
+    REQUIRE(after.ok());
+    CHECK(after.length_m > 13.0 + 1e-9);
+    CHECK(after.length_m == Approx(opt.length_m).epsilon(1e-12));
+    CHECK(is_valid_grid_path(g, after.cells, s, t));
+    g.set_blocked(Cell{8, 8, 7}, true);
+    for (int y = 0; y < 16; ++y) g.set_blocked(Cell{8, y, 7}, true);  // now closed
+    CHECK(jps->plan(g, s, t).status == PlanStatus::no_path);
+}

@@ -82,7 +82,11 @@ TEST_CASE("figure 19: 3D start (4,4,1) to target (8,4,8) climbs over a tower", "
                                           [](const Cell& a2, const Cell& b2) { return a2.z < b2.z; });
         CHECK(top->z >= 6);
     }
-    CHECK(plan(g, s, t, Algorithm::jps).algorithm == Algorithm::astar);  // documented 3D fall-back
+    const PlanResult j = plan(g, s, t, Algorithm::jps);  // 3D JPS on cubic cells
+    CHECK(j.algorithm == Algorithm::jps);
+    CHECK(j.length_m == Approx(plan(g, s, t, Algorithm::astar).length_m).epsilon(1e-12));
+    Grid tall = Grid::make_3d(13, 9, 10, 1.0, 2.0);  // layers higher than cells: documented fall-back
+    CHECK(plan(tall, s, t, Algorithm::jps).algorithm == Algorithm::astar);
     const PlanResult e = plan(g, s, t, Algorithm::elos);
     const PlanResult a = plan(g, s, t, Algorithm::astar);
     CHECK(e.length_m <= 1.10 * a.length_m);
