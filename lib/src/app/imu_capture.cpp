@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <csignal>
+#include <map>
 #include <memory>
 #include <queue>
 #include <type_traits>
@@ -69,6 +70,7 @@ struct Out {
 struct TopicSample {
     double t_s = 0.0;
     rec::Other record;
+    std::string instance;  ///< topic and multi_id: the samples kept in time order
 };
 
 using Item = std::variant<rec::Imu, rec::Gps, rec::Nav, TopicSample>;
@@ -120,7 +122,12 @@ public:
         if (!opt_.no_gps) push(g);
     }
     void nav(const rec::Nav& n) override { push(n); }
-    void other(double t_s, const rec::Other& r) override { push(TopicSample{t_s, r}); }
+    void other(double t_s, const rec::Other& r) override {
+        std::string instance;
+        for (const auto& [k, v] : r.fields)
+            if (k == "topic" || k == "multi_id") instance += v + "/";
+        push(TopicSample{t_s, r, std::move(instance)});
+    }
     void log_text(double t_s, const std::string& level, const std::string& text) override {
         report_.info(fmt::format("log {:.6f} s {}: {}", t_s, level, text));
     }
@@ -162,6 +169,21 @@ private:
         heap_.pop();
         std::size_t k = it.index();
         double t = time_of(it);
+        if (auto* ts = std::get_if<TopicSample>(&it)) {
+            // ulog records: in time order per topic instance (a topic's first sample, logged at
+            // subscription, may be older than others already written; readers check no order
+            // across an unknown type's records).
+            auto [at, fresh] = last_topic_.try_emplace(ts->instance, t);
+            if (!fresh && t < at->second) {
+                if (late_++ < 5)
+                    report_.warn(fmt::format("ulog record of {}at {} s is older than one already written ({} s): dropped",
+                                             ts->instance, t, at->second));
+                return;
+            }
+            at->second = t;
+            main_.get().write(rec::Record(std::move(ts->record)));
+            return;
+        }
         if (have_last_[k] && t < last_[k]) {
             if (late_++ < 5)
                 report_.warn(fmt::format("{} record at {} s is older than one already written ({} s): dropped "
@@ -170,10 +192,6 @@ private:
         }
         have_last_[k] = true;
         last_[k] = t;
-        if (auto* ts = std::get_if<TopicSample>(&it)) {
-            main_.get().write(rec::Record(std::move(ts->record)));
-            return;
-        }
         std::visit([&](const auto& r) {
             if constexpr (!std::is_same_v<std::decay_t<decltype(r)>, TopicSample>) out_for(k).write(r);
         }, it);
@@ -201,6 +219,7 @@ private:
     static constexpr const char* kind_names[4] = {"imu", "gps", "nav", "ulog"};
     double last_[4] = {};
     bool have_last_[4] = {};
+    std::map<std::string, double> last_topic_;  // ulog records: newest written per topic instance
     std::size_t late_ = 0;
 };
 
