@@ -2,9 +2,44 @@
 #include "ohby/plan/bench.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdint>
 
 namespace ohby::plan {
+
+double baseline_flood_s(const Grid& grid, Cell start, int repeats) {
+    if (grid.dims() == 0 || grid.blocked(start) || repeats < 1) return 0.0;
+    std::vector<std::uint32_t> seen(grid.index_count(), 0);
+    std::vector<Grid::Index> queue;
+    queue.reserve(grid.free_count());
+    std::ptrdiff_t off[26];
+    for (int d = 0; d < grid.move_count(); ++d) off[d] = grid.move(d).offset;
+    std::vector<double> times;
+    for (int r = 1; r <= repeats; ++r) {
+        const auto t0 = std::chrono::steady_clock::now();
+        queue.clear();
+        const Grid::Index s = grid.index(start);
+        seen[s] = std::uint32_t(r);
+        queue.push_back(s);
+        for (std::size_t head = 0; head < queue.size(); ++head) {
+            const Grid::Index i = queue[head];
+            std::uint32_t mask = grid.moves_from(i);
+            while (mask) {
+                const int d = __builtin_ctz(mask);
+                mask &= mask - 1;
+                const Grid::Index n = Grid::Index(std::ptrdiff_t(i) + off[d]);
+                if (seen[n] != std::uint32_t(r)) {
+                    seen[n] = std::uint32_t(r);
+                    queue.push_back(n);
+                }
+            }
+        }
+        times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::sort(times.begin(), times.end());
+    return times[times.size() / 2];
+}
 
 BenchResult run_benchmark(const Grid& grid, const std::vector<Scenario>& scenarios, Algorithm algorithm,
                           const PlanOptions& opt, double tol_rel) {

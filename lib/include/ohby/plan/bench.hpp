@@ -29,6 +29,12 @@ struct BenchResult {
     std::vector<std::size_t> status_count;
 };
 
+/// Baseline for timings on a shared machine: the median wall-clock time [s] of `repeats`
+/// breadth-first floods over the legal moves from `start` (every reachable cell once, a queue,
+/// no heuristic, no heap). Query times divided by it are less sensitive to the machine's speed
+/// and load than the times themselves.
+double baseline_flood_s(const Grid& grid, Cell start, int repeats = 5);
+
 /// Run every scenario with one reused planner. `tol_rel` is the relative tolerance for
 /// `mismatches`; it is widened to half the file's printed resolution when that is coarser.
 BenchResult run_benchmark(const Grid& grid, const std::vector<Scenario>& scenarios, Algorithm algorithm,
