@@ -556,10 +556,13 @@ private:
         const double block_s = block_s_;
         block_w_dt_.setZero();
         block_s_ = 0.0;
-        // The gps speed test guards against a smooth motion that looks still to the IMU; it lapses
-        // when the last fix is older than --zupt-gps-age-s (an outage), and the IMU test decides.
+        // The speed test guards against a smooth motion that looks still to the IMU (a steady
+        // cruise). It uses the last gps speed while the fix is younger than --zupt-gps-age-s; in
+        // an outage, the filter's own horizontal speed (which follows a stop the accelerometers
+        // sense; a stale walking speed would disable ZUPT for the whole outage).
         const bool gps_recent = filter_->ins().state().t_s - last_gps_t_ < opt_.zupt_gps_age_s;
-        const bool slow = !gps_recent || last_gps_speed_ < opt_.zupt_speed_mps;
+        const double speed = gps_recent ? last_gps_speed_ : filter_->ins().state().v_eb_n.head<2>().norm();
+        const bool slow = speed < opt_.zupt_speed_mps;
         if (opt_.zupt && still && slow) {
             log(filter_->update_zupt(0.02));
             log(filter_->update_zaru(block_w, noise_.gyro_arw_radpss / std::sqrt(block_s)));

@@ -282,9 +282,15 @@ public:
         if constexpr (has_bias) {
             propagate();
             const ins::NavState& st = ins_.state();
-            const Vector3d w_ie_b = st.q_b_n.conjugate() * geo::w_ie_n(st.llh.lat_rad);
+            const Vector3d w_ie_n = geo::w_ie_n(st.llh.lat_rad);
+            const Matrix3d C_n_b = st.q_b_n.conjugate().toRotationMatrix();
+            const Vector3d w_ie_b = C_n_b * w_ie_n;
+            // Still: compensated rate = C_n_b w_ie_n + bg. With C_n_b_est = C_n_b (I - [dphi x]),
+            // z = mean - C_n_b_est w_ie_n = bg - C_n_b [w_ie_n x] dphi: the Earth rate resolved
+            // through an attitude error (gyrocompassing, Groves (2013) section 5.6.1) is in H too.
             Eigen::Matrix<double, 3, N> H = Eigen::Matrix<double, 3, N>::Zero();
             H.template block<3, 3>(0, idx::bg_b).setIdentity();
+            H.template block<3, 3>(0, idx::dphi_n) = -C_n_b * skew(w_ie_n);
             ++counts_.zarus;
             return update<3>(Measurement::zaru, mean_w_ib_b - w_ie_b, H, Vector3d::Constant(sq(std_radps)), false);
         } else {
