@@ -199,3 +199,46 @@ TEST_CASE("ulog gps: a log whose alt_ellipsoid is zero uses MSL, or MSL + --geoi
     CHECK(corrected.gpss[5].h_m == Approx(*corrected.gpss[5].alt_msl_m + 39.95).margin(1e-9));
     CHECK(corrected.gpss[5].h_m == Approx(plain.gpss[5].h_m).margin(0.1));
 }
+
+namespace {
+
+std::string ulog_msg(char type, const std::string& payload) {
+    std::string m;
+    m += static_cast<char>(payload.size() & 0xFF);
+    m += static_cast<char>(payload.size() >> 8);
+    m += type;
+    return m + payload;
+}
+
+std::string le(std::uint64_t v, int n) {
+    std::string s;
+    for (int i = 0; i < n; ++i) s += static_cast<char>((v >> (8 * i)) & 0xFF);
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("ulog gps: timestamp_sample is the time only when set and not after timestamp", "[ulog][gps]") {
+    std::string log = std::string(ulog_magic, 7) + '\x01' + le(0, 8);
+    log += ulog_msg('F', "vehicle_gps_position:uint64_t timestamp;uint64_t timestamp_sample;int32_t lat;int32_t lon;"
+                         "int32_t alt;int32_t alt_ellipsoid;uint8_t fix_type;");
+    log += ulog_msg('A', std::string("\0", 1) + le(3, 2) + "vehicle_gps_position");
+    auto sample = [&](std::uint64_t ts, std::uint64_t ts_sample) {
+        return ulog_msg('D', le(3, 2) + le(ts, 8) + le(ts_sample, 8) + le(473977000, 4) + le(85456000, 4) + le(488000, 4) +
+                                 le(536000, 4) + '\x03');
+    };
+    // Sampled 1 ms before publication; unset; after publication (a UTC time, as the v1.15 SITL log).
+    log += sample(5000000, 4999000) + sample(5200000, 0) + sample(5400000, 1710773358000000);
+    MemorySource src(log, "ts.ulg");
+    ByteReader in(src);
+    Dumps d;
+    UlogOptions o;
+    o.imu = false;
+    decode_ulog(in, d, o);
+    REQUIRE(d.gpss.size() == 3);
+    CHECK(d.gpss[0].t_s == Approx(4.999).epsilon(1e-15));
+    CHECK(d.gpss[1].t_s == Approx(5.2).epsilon(1e-15));
+    CHECK(d.gpss[2].t_s == Approx(5.4).epsilon(1e-15));
+    CHECK(d.gpss[0].h_m == 536.0);
+    CHECK(*d.gpss[0].alt_msl_m == 488.0);
+}
