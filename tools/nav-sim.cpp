@@ -68,6 +68,7 @@ int main(int argc, char** argv) {
     cmd.add_option("--bank-deg", bank_deg, "Bank of fly-by turns [deg]")->capture_default_str()->check(CLI::Range(1.0, 60.0))->group(gm);
     cmd.add_option("--turn-rate-dps", turn_rate_dps, "Turn rate instead of the bank, 0 uses the bank [deg/s]")->capture_default_str()->check(CLI::NonNegativeNumber)->group(gm);
     cmd.add_option("--yaw-rate-dps", yaw_rate_dps, "Yaw rate of turns on the spot [deg/s]")->capture_default_str()->check(CLI::PositiveNumber)->group(gm);
+    cmd.add_option("--loiter-radius-m", opt.loiter_radius_m, "Circle radius of loiter way-points that give no radius_m [m]")->capture_default_str()->check(CLI::PositiveNumber)->group(gm);
     cmd.add_option("--climb-rate-mps", opt.mission.climb_rate_mps, "Vertical speed of climbs with to_h_m and of mission climbs [m/s]")->capture_default_str()->check(CLI::PositiveNumber)->group(gm);
     cmd.add_option("--home-h-m", opt.home_h_m, "Ellipsoidal height of home for alt_ref home [m]")->capture_default_str()->group(gm);
     cmd.add_option("--geoid-height-m", opt.geoid_height_m, "Geoid height for alt_ref amsl, h = alt + N [m]")->capture_default_str()->group(gm);

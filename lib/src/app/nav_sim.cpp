@@ -88,8 +88,21 @@ sim::Motion read_motion(const NavSimOptions& opt, const cli::Common& common, cor
             if (ref == "amsl") p.llh.h_m = w->alt_m + opt.geoid_height_m;
             const std::string task = w->task.value_or("none");
             p.hold_s = w->hold_s.value_or(0.0);
-            if (task == "land" || task == "rtl" || task == "loiter" || task == "search_area" ||
-                task == "search_building" || task == "locate_window") {
+            if (task == "loiter") {
+                // Circles about the way-point: loiter_turns of them, or for hold_s, else one
+                // (an unlimited loiter cannot end a simulation).
+                p.loiter_radius_m = w->radius_m.value_or(opt.loiter_radius_m);
+                if (w->loiter_turns) {
+                    p.loiter_turns = *w->loiter_turns;
+                } else if (p.hold_s > 0.0) {
+                    p.loiter_s = p.hold_s;
+                    p.hold_s = 0.0;
+                } else {
+                    p.loiter_turns = 1.0;
+                    report.warn(fmt::format("{}: an unlimited loiter is flown as one turn", where));
+                }
+            } else if (task == "land" || task == "rtl" || task == "search_area" || task == "search_building" ||
+                       task == "locate_window") {
                 report.warn(fmt::format("{}: task \"{}\" is flown as a stop and a hover of hold_s", where, task));
             }
             p.speed_mps = w->speed_mps.value_or(0.0);

@@ -73,6 +73,49 @@ Motion mission_motion(const std::vector<MissionPoint>& pts, const MissionOptions
         advance(s);
     };
 
+    // A straight leg from rest to rest: up to speed u (distance u T / 2), on, and down again.
+    auto straight_to = [&](const Vector2d& target, double u, const std::string& where) {
+        const double L = (target - pos).norm();
+        if (L < 1e-3) return;
+        yaw_to(bearing(pos, target), where);
+        const double ur = std::min(u, L / o.transition_s);
+        Segment s = seg("speed", where);
+        s.speed_mps = ur;
+        advance(s);
+        const double t = m.t_end_s();
+        m.hold(std::max(0.0, (L - ur * o.transition_s) / ur));
+        pos += m.displacement_m(t, m.t_end_s());
+        advance(seg("hover", where));
+    };
+    // Clockwise circles about `centre` (see the header): the start point is found from a trial
+    // of the entry (speed ramp, then turn-rate ramp) from rest at heading psi.
+    auto loiter = [&](const MissionPoint& w, const Vector2d& centre, const Vector2d& next, double u_leg) {
+        const double r = w.loiter_radius_m;
+        const double u = std::min(u_leg, std::sqrt(r * core::g0_mps2 * std::tan(std::min(o.bank_rad, core::deg2rad(45.0)))));
+        const double rate = u / r;
+        const double turn = w.loiter_turns > 0.0 ? 2.0 * core::pi * w.loiter_turns : rate * w.loiter_s;
+        const double psi = bearing(centre, next) + 0.5 * core::pi;  // tangent heading at the start
+        Motion trial(0.0, pts.front().llh, psi, 0.0);
+        Segment sp = seg("speed", w.where);
+        sp.speed_mps = u;
+        trial.append(sp, mo);
+        Segment ts = seg("turn", w.where);
+        ts.yaw_rate_radps = rate;
+        ts.turn_rad = turn;
+        const double t_turn = trial.t_end_s();
+        trial.append(ts, mo);
+        const double t_steady = t_turn + o.transition_s;  // the rate has ramped in
+        const Vector2d d = trial.displacement_m(0.0, t_steady);
+        const double yaw_s = trial.at(t_steady).euler.yaw_rad;
+        const Vector2d right(-std::sin(yaw_s), std::cos(yaw_s));  // [n, e] to the right of the heading
+        const Vector2d start = centre - (d + r * right);
+        straight_to(start, u_leg, w.where);
+        yaw_to(psi, w.where);
+        advance(sp);
+        advance(ts);
+        advance(seg("hover", w.where));
+    };
+
     m.hold(pts[0].hold_s);  // at rest on the first way-point for its hold time, then away
     for (std::size_t k = 1; k < n; ++k) {
         const MissionPoint& w = pts[k];
@@ -94,7 +137,8 @@ Motion mission_motion(const std::vector<MissionPoint>& pts, const MissionOptions
         const double u = speed;
         const double remaining = (p[k] - pos).dot(e_in);  // along-track distance left [m]
         const bool last = k + 1 == n;
-        bool stop = last || w.hold_s > 0.0 || !horizontal(k, k + 1);
+        const bool loiters = (w.loiter_turns > 0.0 || w.loiter_s > 0.0) && w.loiter_radius_m > 0.0;
+        bool stop = last || w.hold_s > 0.0 || loiters || !horizontal(k, k + 1);
         double turn = 0.0, lead = 0.0;
         Segment ts = seg("turn", w.where);
         const double rate = o.turn_rate_radps > 0.0 ? o.turn_rate_radps : core::g0_mps2 * std::tan(o.bank_rad) / u;
@@ -132,6 +176,9 @@ Motion mission_motion(const std::vector<MissionPoint>& pts, const MissionOptions
             Segment h = seg("hover", w.where);
             h.duration_s = w.hold_s;
             advance(h);
+            if (loiters) {
+                loiter(w, p[k], last ? Vector2d(p[k] + Vector2d(1.0, 0.0)) : p[k + 1], u);
+            }
         } else {
             hold(std::max(0.0, (remaining - lead) / u));
             if (std::abs(turn) > 1e-12) {

@@ -49,3 +49,58 @@ TEST_CASE("mission: take-off, fly-by turns, a hover stop, climbs, stop at the en
     CHECK(core::rad2deg(max_roll) == Approx(20.0).margin(0.01));
     CHECK(gen.state().v_eb_n.norm() < 1e-12);
 }
+
+TEST_CASE("mission: a loiter way-point is circled, centred on it, for its turns or its time", "[sim]") {
+    const geo::Llh home{core::deg2rad(-37.9), core::deg2rad(145.1), 100.0};
+    const geo::LocalNed ned(home);
+    auto at = [&](double n, double e) {
+        sim::MissionPoint p;
+        p.llh = ned.ned_to_llh(Eigen::Vector3d(n, e, 0.0));
+        p.llh.h_m = 130.0;
+        p.where = "test";
+        return p;
+    };
+    for (bool by_time : {false, true}) {
+        std::vector<sim::MissionPoint> pts{at(0, 0), at(400, 0), at(400, 300)};
+        pts[0].llh.h_m = 130.0;
+        pts[1].loiter_radius_m = 40.0;
+        if (by_time) {
+            pts[1].loiter_s = 60.0;
+        } else {
+            pts[1].loiter_turns = 2.0;
+        }
+        sim::MissionOptions o;
+        o.speed_mps = 12.0;  // 20 deg bank on a 40 m circle allows sqrt(40 g tan 20) = 11.9 m/s
+        const sim::Motion m = sim::mission_motion(pts, o);
+        sim::TruthGenerator gen(m, 50.0);
+        sim::ImuIncrement inc;
+        const Eigen::Vector3d c = ned.llh_to_ned(pts[1].llh);
+        double on_circle_s = 0, r_min = 1e9, r_max = 0, turned = 0, last_yaw = gen.state().euler.yaw_rad;
+        double closest_end = 1e9;
+        while (!gen.done()) {
+            gen.step(inc);
+            const sim::TruthState& s = gen.state();
+            const Eigen::Vector3d d = ned.llh_to_ned(s.llh) - c;
+            const double dyaw = std::remainder(s.euler.yaw_rad - last_yaw, 2 * core::pi);
+            const double rate = std::abs(dyaw) / 0.02;
+            last_yaw = s.euler.yaw_rad;
+            // Steady turning at the loiter rate (u / r = 0.297 rad/s at 11.9 m/s): on the circle.
+            if (rate > 0.29 && s.v_eb_n.head<2>().norm() > 11.8) {
+                on_circle_s += 0.02;
+                r_min = std::min(r_min, d.head<2>().norm());
+                r_max = std::max(r_max, d.head<2>().norm());
+                turned += dyaw;
+            }
+            closest_end = std::min(closest_end, (ned.llh_to_ned(s.llh) - ned.llh_to_ned(pts[2].llh)).norm());
+        }
+        CAPTURE(by_time, on_circle_s, r_min, r_max, turned);
+        CHECK(r_min > 39.0);
+        CHECK(r_max < 41.0);
+        if (by_time) {
+            CHECK(on_circle_s == Approx(60.0 - 2.0).margin(1.5));  // the ramp-in and -out take a transition
+        } else {
+            CHECK(turned / (2 * core::pi) == Approx(2.0).margin(0.1));  // clockwise, less the ramps
+        }
+        CHECK(closest_end < 0.05);  // and on to the last way-point
+    }
+}

@@ -39,6 +39,7 @@ struct NavSimOptions {
     sim::MissionOptions mission;     ///< SI, filled by the tool
     double home_h_m = 0.0;           ///< ellipsoidal height of the home way-point for alt_ref home [m]
     double geoid_height_m = 0.0;     ///< geoid height N for alt_ref amsl: h = alt + N [m]
+    double loiter_radius_m = 25.0;   ///< circle radius of a loiter way-point without radius_m [m]
     // Outputs.
     std::string truth_path, imu_path, gps_path;  ///< separate files; empty = the main output
 };

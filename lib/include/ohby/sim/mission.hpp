@@ -8,6 +8,11 @@
 //  - stops there (hold time, last way-point, a vertical leg next, or a turn sharper than
 //    stop_turn_rad): decelerates to rest on the way-point, hovers for the hold time, and yaws on
 //    the spot towards the next way-point.
+// A loiter way-point (loiter_turns and loiter_radius_m) is a stop too: after its hold the vehicle
+// flies out to a start point chosen so that the steady part of its circles is centred on the
+// way-point (the speed and turn-rate ramps are simulated on a trial motion and compensated),
+// flies the turns clockwise at the leg speed or slower (bank within the mission bank), stops, and
+// goes on. Entry and exit ramps leave the circle for about a transition time each.
 // Legs of less than 1 m horizontally are flown vertically at rest. Geometry is planned in a flat
 // local NED frame at the first way-point; the truth is then integrated on the ellipsoid, so the
 // vehicle passes a way-point within centimetres for legs of a few km (more for long legs).
@@ -26,6 +31,9 @@ struct MissionPoint {
     geo::Llh llh;                 ///< position [rad, rad, m]
     double hold_s = 0.0;          ///< hover time at the way-point [s] (> 0: stop there; the first: before leaving)
     double speed_mps = 0.0;       ///< speed on the leg to here, 0 = the mission speed [m/s]
+    double loiter_turns = 0.0;    ///< > 0 (with loiter_radius_m): circles about the way-point after the hold [1]
+    double loiter_s = 0.0;        ///< > 0 instead of loiter_turns: circle for this long [s]
+    double loiter_radius_m = 0.0; ///< radius of those circles [m]
     std::string where;            ///< "file:line" for messages
 };
 
