@@ -17,8 +17,8 @@
 // and grids). A jump along d stops at the goal, at a cell with a forced successor, or at a cell
 // from which a jump along a proper sub-move of d stops (recursively, at most three levels).
 // Straight and planar diagonal jumps read per-grid tables (JPS+ style, rebuilt when
-// Grid::revision changes; 36 bytes per cell in 3D), so only a cube-diagonal jump scans, with
-// O(1) checks per step.
+// Grid::revision changes; 36 bytes per cell in 3D, 16 in 2D, used up to 256 MiB: about 7 M
+// cells in 3D), so only a cube-diagonal jump scans, with O(1) checks per step.
 //
 // Uniform cost and isotropic cells only (the tie rule assumes the costs 1, sqrt 2, sqrt 3);
 // jps.cpp runs A* otherwise. Optimality is checked against A* on the Moving AI Simple.3dmap
@@ -36,6 +36,7 @@ namespace {
 
 constexpr Grid::Index kNone = 0xffffffffu;
 constexpr std::uint32_t kAll26 = (std::uint32_t(1) << 26) - 1;
+constexpr std::size_t kMaxTableBytes = std::size_t(256) << 20;  ///< jump tables per planner
 
 /// Cube cell id of a relative offset in {-1,0,1}^3; the centre is 13.
 constexpr int cube_id(int x, int y, int z) { return (x + 1) + 3 * (y + 1) + 9 * (z + 1); }
@@ -291,11 +292,16 @@ struct Jps3dSearch::Impl {
     /// one), 0 when the run ends at an obstacle. Straight tables are built first.
     void build_runs(const Grid& g) {
         runs_revision = g.revision();
-        use_runs = std::max({g.width(), g.height(), g.depth()}) < 32000;
-        if (!use_runs) return;
         const std::size_t n = g.index_count();
         int slots = 0;
         for (int d = 0; d < nm; ++d) slot[std::size_t(d)] = order[std::size_t(d)] <= 2 ? slots++ : -1;
+        // Tables only while they fit in kMaxTableBytes (a larger grid scans every jump instead).
+        use_runs = std::max({g.width(), g.height(), g.depth()}) < 32000 &&
+                   n * std::size_t(slots) * sizeof(std::uint16_t) <= kMaxTableBytes;
+        if (!use_runs) {
+            for (auto& r : runs) std::vector<std::uint16_t>().swap(r);
+            return;
+        }
         for (int ord = 1; ord <= 2; ++ord)
             for (int d = 0; d < nm; ++d) {
                 if (order[std::size_t(d)] != ord) continue;

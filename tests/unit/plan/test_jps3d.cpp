@@ -2,7 +2,6 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
-#include <filesystem>
 #include <random>
 #include <string>
 
@@ -109,20 +108,6 @@ TEST_CASE("3D JPS: committed Simple.3dmap subset reproduces every optimum", "[pl
     check_same_as_astar(g, set.scenarios, "Simple-subset");
 }
 
-TEST_CASE("3D JPS: every shared Simple.3dmap scenario", "[plan][jps3d][movingai][shared]") {
-    const std::string dir = std::string(OHBY_SHARED_DATA) + "/movingai/";
-    if (!std::filesystem::exists(dir + "Simple.3dmap.3dscen")) {
-        WARN("shared Moving AI data not found in " << dir << ": skipped");
-        return;
-    }
-    const Grid g = load_movingai_3dmap(dir + "Simple.3dmap");
-    const ScenarioSet set = load_movingai_3dscen(dir + "Simple.3dmap.3dscen");
-    const BenchResult b = run_benchmark(g, set.scenarios, Algorithm::jps);
-    INFO(b.mismatches.size() << " mismatches of " << b.scenarios);
-    CHECK(b.solved == b.scenarios);
-    CHECK(b.mismatches.empty());
-}
-
 TEST_CASE("3D JPS: a reused planner follows changes of the grid", "[plan][jps3d]") {
     // The jump tables are per grid revision: blocking the path must change the next answer.
     Grid g = Grid::make_3d(16, 16, 8);
@@ -143,4 +128,25 @@ TEST_CASE("3D JPS: a reused planner follows changes of the grid", "[plan][jps3d]
     g.set_blocked(Cell{8, 8, 7}, true);
     for (int y = 0; y < 16; ++y) g.set_blocked(Cell{8, y, 7}, true);  // now closed
     CHECK(jps->plan(g, s, t).status == PlanStatus::no_path);
+}
+
+TEST_CASE("3D JPS: a grid too large for jump tables scans and finds the same lengths", "[plan][jps3d]") {
+    // 202^3 padded cells x 36 bytes > 256 MiB: the planner scans every jump (jps3d.cpp).
+    Grid g = Grid::make_3d(200, 200, 200);
+    for (int y = 0; y < 200; ++y)
+        for (int z = 0; z < 200; ++z)
+            if (!(y > 120 && y < 124 && z > 60 && z < 64)) g.set_blocked(Cell{100, y, z}, true);  // a wall with a hole
+    for (int x = 30; x < 60; ++x)
+        for (int z = 0; z < 150; ++z) g.set_blocked(Cell{x, 80, z}, true);  // a plate
+    auto jps = make_planner(Algorithm::jps);
+    auto astar = make_planner(Algorithm::astar);
+    for (const auto& q : {std::pair<Cell, Cell>{{20, 20, 20}, {180, 170, 30}}, {{150, 30, 190}, {40, 100, 10}}}) {
+        const PlanResult j = jps->plan(g, q.first, q.second);
+        const PlanResult a = astar->plan(g, q.first, q.second);
+        REQUIRE(a.ok());
+        REQUIRE(j.ok());
+        CHECK(j.algorithm == Algorithm::jps);
+        CHECK(j.length_m == Approx(a.length_m).epsilon(1e-12));
+        CHECK(is_valid_grid_path(g, j.cells, q.first, q.second));
+    }
 }

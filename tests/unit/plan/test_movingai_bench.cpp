@@ -24,8 +24,8 @@ struct MapCase {
 const MapCase kMaps2d[] = {
     {"arena.map", "arena.map.scen", 1, 1},
     {"den312d.map", "den312d-random-1.scen", 1, 1},
-    {"Boston_2_256.map", "Boston_2_256.map.scen", 1, 10},
-    {"maze512-32-9.map", "maze512-32-9.map.scen", 80, 400},
+    {"Boston_2_256.map", "Boston_2_256.map.scen", 1, 1},
+    {"maze512-32-9.map", "maze512-32-9.map.scen", 80, 4},
 };
 
 std::string shared_dir() { return std::string(OHBY_SHARED_DATA) + "/movingai/"; }
@@ -119,7 +119,7 @@ TEST_CASE("shared 2D maps: A* and JPS optimal, Theta* valid, ELOS figures", "[pl
     }
 }
 
-TEST_CASE("shared 3D map: A* optimal on every scenario, ELOS figures", "[plan][movingai][shared]") {
+TEST_CASE("shared 3D map: A* and JPS optimal on every scenario, Theta* valid, ELOS figures", "[plan][movingai][shared]") {
     if (!fs::exists(shared_dir())) {
         WARN("shared data " << shared_dir() << " not found: skipping the 3D Moving AI checks");
         return;
@@ -129,6 +129,7 @@ TEST_CASE("shared 3D map: A* optimal on every scenario, ELOS figures", "[plan][m
     REQUIRE(s.scenarios.size() == 10000);
     check_scenarios(g, s, "Simple.3dmap.3dscen");
     check_optimal(g, s.scenarios, Algorithm::astar, "Simple.3dmap");
-    check_optimal(g, every(s.scenarios, 10), Algorithm::jps, "Simple.3dmap");  // runs A* (fall-back)
+    check_optimal(g, s.scenarios, Algorithm::jps, "Simple.3dmap");  // 3D JPS (jps3d.cpp)
+    check_theta(g, every(s.scenarios, 5), "Simple.3dmap");
     report_elos(g, s.scenarios, "Simple.3dmap");
 }
