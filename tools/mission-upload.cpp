@@ -6,7 +6,7 @@ int main(int argc, char** argv) {
     ohby::cli::Common common;
     ohby::app::MissionUploadOptions opt;
     CLI::App cmd{"Start, stop, continue or cancel a mission on a vehicle over a MAVLink v2 link (thesis Table 3).\n"
-                 "start/continue read a mission stream (mission, waypoint, nofly records); stop and download write one;\n"
+                 "start/continue read a mission stream (mission, waypoint, nofly, rally records); stop and download write one;\n"
                  "status writes vehicle_position, mission_current and item_reached records.",
                  "mission-upload"};
     ohby::cli::add_common(cmd, common, ohby::cli::opt_input | ohby::cli::opt_output | ohby::cli::opt_formats);
@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
     cmd.add_option("--signing-key", opt.signing_key, "Signing key file (64 hex digits or 32 bytes); never printed");
     cmd.add_flag("--require-signing", opt.require_signing, "Reject unsigned or badly signed frames from the vehicle");
 
-    auto* start = cmd.add_subcommand("start", "Save, upload and verify the mission (and fence), then MISSION_START");
+    auto* start = cmd.add_subcommand("start", "Save, upload and verify the mission (and fence, rally points), then MISSION_START");
     start->add_option("--save", opt.save, "Save the mission stream to this file before uploading");
     start->add_flag("--no-fence", opt.no_fence, "Do not upload the envelope and strict no-fly zones as a fence");
     auto* stop = cmd.add_subcommand("stop", "Pause, and write the way-points not yet visited as a mission stream");
@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
     auto* cancel = cmd.add_subcommand("cancel", "Pause and clear the mission; with --rtl return to launch");
     cancel->add_flag("--rtl", opt.rtl, "Return to launch (MAV_CMD_NAV_RETURN_TO_LAUNCH)");
     auto* down = cmd.add_subcommand("download", "Download the vehicle's mission as a mission stream");
-    down->add_option("--mission-type", opt.mission_type, "mission (waypoint records), fence or rally (mission_item records)")
+    down->add_option("--mission-type", opt.mission_type, "mission (waypoint records), fence (mission_item records) or rally (rally records)")
         ->capture_default_str()->check(CLI::IsMember({"mission", "fence", "rally"}));
     down->add_option("--name", opt.name, "Name of the mission record written")->capture_default_str();
     auto* status = cmd.add_subcommand("status", "Write telemetry records until interrupted");
