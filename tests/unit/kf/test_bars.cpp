@@ -79,6 +79,8 @@ TEST_CASE("issue 5 bars met: horizontal RMS, x/y gyro bias, consistency, smoothe
 }
 
 // Not met yet (2.1-2.6 m drift, yaw RMS up to 0.20 deg): hidden from CTest, run with "[.bars]".
+// This harness runs no ZUPT/ZARU; with kf-fuse --zupt (the first minute is on the ground) the yaw
+// bar holds on nav-sim seeds 1-5 (tests/cli/kf-fuse/issue5-yaw-bar-with-zupt); the drift bar does not.
 TEST_CASE("issue 5 bars not yet met: outage drift <= 2 m, yaw RMS after 100 s <= 0.15 deg", "[.bars]") {
     for (const kftest::Score& sc : bar_runs()) {
         KF_CAPTURE_SCORE(sc);
