@@ -7,54 +7,16 @@
 #include <cstring>
 #include <fcntl.h>
 #include <poll.h>
-#include <termios.h>
 #include <unistd.h>
 
 #include <fmt/format.h>
 
 #include "ohby/core/error.hpp"
+#include "ohby/posix/serial.hpp"
 
 namespace ohby::capture {
 
 namespace {
-
-speed_t baud_constant(int baud) {
-    switch (baud) {
-        case 50: return B50;
-        case 75: return B75;
-        case 110: return B110;
-        case 134: return B134;
-        case 150: return B150;
-        case 200: return B200;
-        case 300: return B300;
-        case 600: return B600;
-        case 1200: return B1200;
-        case 1800: return B1800;
-        case 2400: return B2400;
-        case 4800: return B4800;
-        case 9600: return B9600;
-        case 19200: return B19200;
-        case 38400: return B38400;
-        case 57600: return B57600;
-        case 115200: return B115200;
-        case 230400: return B230400;
-#ifdef B460800
-        case 460800: return B460800;
-        case 500000: return B500000;
-        case 576000: return B576000;
-        case 921600: return B921600;
-        case 1000000: return B1000000;
-        case 1152000: return B1152000;
-        case 1500000: return B1500000;
-        case 2000000: return B2000000;
-        case 2500000: return B2500000;
-        case 3000000: return B3000000;
-        case 3500000: return B3500000;
-        case 4000000: return B4000000;
-#endif
-        default: return B0;
-    }
-}
 
 double now_s() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -62,10 +24,10 @@ double now_s() {
 
 }  // namespace
 
-bool serial_baud_supported(int baud) { return baud_constant(baud) != B0; }
+bool serial_baud_supported(int baud) { return baud > 0 && posix::standard_baud(static_cast<std::uint32_t>(baud)); }
 
 SerialSource::SerialSource(const std::string& device, const SerialOptions& options) : name_(device), opt_(options) {
-    if (baud_constant(opt_.baud) == B0)
+    if (!serial_baud_supported(opt_.baud))
         throw core::UsageError(fmt::format("--baud {}: not a standard rate (e.g. 9600, 115200, 921600)", opt_.baud));
     if (!(opt_.timeout_s >= 0) || !(opt_.duration_s >= 0) || !(opt_.reconnect_timeout_s >= 0))
         throw core::UsageError("serial timeout, duration and reconnect timeout must not be negative");
@@ -87,31 +49,15 @@ std::string SerialSource::open_device(bool quiet) {
         if (quiet) return why;
         throw core::UnavailableError(name_, why);
     };
-    fd_ = ::open(name_.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-    if (fd_ < 0) return fail(fmt::format("cannot open device: {}", std::strerror(errno)));
-    termios t{};
-    if (::tcgetattr(fd_, &t) != 0) {
-        int e = errno;
-        ::close(fd_);
-        fd_ = -1;
-        return fail(fmt::format("not a serial device: {}", std::strerror(e)));
-    }
-    // Raw mode as cfmakeraw: no echo, no canonical lines, no signals, no CR/NL translation,
-    // 8 data bits, no parity; then 1 stop bit, receiver on, modem lines ignored, no flow control.
-    ::cfmakeraw(&t);
-    t.c_cflag &= ~static_cast<tcflag_t>(CSTOPB | PARENB | CSIZE | CRTSCTS);
-    t.c_cflag |= CS8 | CREAD | CLOCAL;
-    t.c_iflag &= ~static_cast<tcflag_t>(IXON | IXOFF | IXANY);
-    t.c_cc[VMIN] = 1;
-    t.c_cc[VTIME] = 0;
-    const speed_t speed = baud_constant(opt_.baud);
-    ::cfsetispeed(&t, speed);
-    ::cfsetospeed(&t, speed);
-    if (::tcsetattr(fd_, TCSANOW, &t) != 0) {
-        int e = errno;
-        ::close(fd_);
-        fd_ = -1;
-        return fail(fmt::format("cannot configure {} baud 8N1 raw: {}", opt_.baud, std::strerror(e)));
+    const posix::SerialOpen o = posix::open_raw_serial(name_, O_RDONLY, static_cast<std::uint32_t>(opt_.baud), 1);
+    fd_ = o.fd;
+    switch (o.stage) {
+        case posix::SerialOpen::Stage::ok: break;
+        case posix::SerialOpen::Stage::open: return fail(fmt::format("cannot open device: {}", std::strerror(o.error)));
+        case posix::SerialOpen::Stage::not_serial:
+            return fail(fmt::format("not a serial device: {}", std::strerror(o.error)));
+        case posix::SerialOpen::Stage::configure:
+            return fail(fmt::format("cannot configure {} baud 8N1 raw: {}", opt_.baud, std::strerror(o.error)));
     }
     return {};
 }

@@ -1,1 +1,1 @@
-ohby_module(link DEPS ohby_core Threads::Threads)
+ohby_module(link DEPS ohby_core ohby_posix Threads::Threads)

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "ohby/core/error.hpp"
+#include "ohby/posix/serial.hpp"
 
 namespace ohby::link {
 namespace {
@@ -44,46 +45,6 @@ std::uint16_t parse_port(std::string_view url, std::string_view s, bool allow_ze
     if (v > 65535 || (v == 0 && !allow_zero))
         bad_url(url, "port " + std::string(s) + " out of range " + (allow_zero ? "0" : "1") + "..65535");
     return static_cast<std::uint16_t>(v);
-}
-
-// termios speed constant for a baud rate, or B0 if unsupported.
-speed_t speed_of(std::uint32_t baud) {
-    switch (baud) {
-        case 1200: return B1200;
-        case 2400: return B2400;
-        case 4800: return B4800;
-        case 9600: return B9600;
-        case 19200: return B19200;
-        case 38400: return B38400;
-        case 57600: return B57600;
-        case 115200: return B115200;
-        case 230400: return B230400;
-#ifdef B460800
-        case 460800: return B460800;
-#endif
-#ifdef B500000
-        case 500000: return B500000;
-#endif
-#ifdef B921600
-        case 921600: return B921600;
-#endif
-#ifdef B1000000
-        case 1000000: return B1000000;
-#endif
-#ifdef B1500000
-        case 1500000: return B1500000;
-#endif
-#ifdef B2000000
-        case 2000000: return B2000000;
-#endif
-#ifdef B3000000
-        case 3000000: return B3000000;
-#endif
-#ifdef B4000000
-        case 4000000: return B4000000;
-#endif
-        default: return B0;
-    }
 }
 
 std::string errno_text(int e) { return std::strerror(e); }
@@ -175,7 +136,7 @@ LinkUrl parse_link_url(std::string_view url) {
         u.kind = LinkUrl::Kind::serial;
         u.device = std::string(rest.substr(0, last));
         const std::uint64_t baud = parse_number(url, rest.substr(last + 1), "baud rate");
-        if (baud > 0xFFFFFFFFu || speed_of(static_cast<std::uint32_t>(baud)) == B0)
+        if (baud > 0xFFFFFFFFu || !posix::standard_baud(static_cast<std::uint32_t>(baud)))
             bad_url(url, "unsupported baud rate " + std::string(rest.substr(last + 1)));
         u.baud = static_cast<std::uint32_t>(baud);
         return u;
@@ -419,28 +380,17 @@ SerialTransport::~SerialTransport() { ::close(fd_); }
 std::unique_ptr<SerialTransport> SerialTransport::open(const std::string& device, std::uint32_t baud,
                                                        std::string name) {
     if (name.empty()) name = "serial:" + device + ":" + std::to_string(baud);
-    const speed_t speed = speed_of(baud);
-    if (speed == B0) throw core::UsageError(name, "unsupported baud rate " + std::to_string(baud));
-    const int fd = ::open(device.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-    if (fd < 0) throw core::UnavailableError(name, "cannot open " + device + ": " + err(errno));
-    termios tio{};
-    if (::tcgetattr(fd, &tio) != 0) {
-        const int e = errno;
-        ::close(fd);
-        throw core::UnavailableError(name, device + " is not a serial port: " + err(e));
+    if (!posix::standard_baud(baud)) throw core::UsageError(name, "unsupported baud rate " + std::to_string(baud));
+    const posix::SerialOpen o = posix::open_raw_serial(device, O_RDWR, baud, 0);
+    switch (o.stage) {
+        case posix::SerialOpen::Stage::ok: break;
+        case posix::SerialOpen::Stage::open: throw core::UnavailableError(name, "cannot open " + device + ": " + err(o.error));
+        case posix::SerialOpen::Stage::not_serial:
+            throw core::UnavailableError(name, device + " is not a serial port: " + err(o.error));
+        case posix::SerialOpen::Stage::configure:
+            throw core::UnavailableError(name, "cannot configure " + device + ": " + err(o.error));
     }
-    ::cfmakeraw(&tio);                         // no echo, no line editing, no translation
-    tio.c_cflag &= ~static_cast<tcflag_t>(CSIZE | PARENB | CSTOPB | CRTSCTS);
-    tio.c_cflag |= CS8 | CLOCAL | CREAD;       // 8N1, ignore modem lines
-    tio.c_iflag &= ~static_cast<tcflag_t>(IXON | IXOFF | IXANY);
-    tio.c_cc[VMIN] = 0;
-    tio.c_cc[VTIME] = 0;
-    if (::cfsetispeed(&tio, speed) != 0 || ::cfsetospeed(&tio, speed) != 0 ||
-        ::tcsetattr(fd, TCSANOW, &tio) != 0) {
-        const int e = errno;
-        ::close(fd);
-        throw core::UnavailableError(name, "cannot configure " + device + ": " + err(e));
-    }
+    const int fd = o.fd;
     ::tcflush(fd, TCIFLUSH);
     return std::unique_ptr<SerialTransport>(new SerialTransport(fd, std::move(name)));
 }

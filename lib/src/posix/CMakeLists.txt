@@ -1,0 +1,1 @@
+ohby_module(posix DEPS ohby_core)
