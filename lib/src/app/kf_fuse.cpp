@@ -126,11 +126,13 @@ public:
         if (opt_.corr_time_s) noise_.gyro_bias_corr_s = noise_.accel_bias_corr_s = *opt_.corr_time_s;
         report_.info(fmt::format(
             "noise: preset {}{}, gyro ARW {:.6g} deg/sqrt(h), VRW {:.6g} m/s/sqrt(h), bias instability {:.6g} deg/h "
-            "(tau {:.6g} s) and {:.6g} mg (tau {:.6g} s), turn-on bias std {:.6g} deg/h and {:.6g} mg",
+            "(tau {:.6g} s) and {:.6g} mg (tau {:.6g} s), turn-on bias std {:.6g} deg/h and {:.6g} mg, unmodelled gyro "
+            "misalignment {:.6g} mrad and scale factor {:.6g} ppm (tau {:.6g} s)",
             opt_.preset, opt_.config.empty() ? "" : " with " + opt_.config, noise_.gyro_arw_radpss / core::dpsh2radpss(1.0),
             noise_.accel_vrw_mpsss / core::mpssh2mpsss(1.0), core::radps2dph(noise_.gyro_bias_std_radps),
             noise_.gyro_bias_corr_s, core::mps22mg(noise_.accel_bias_std_mps2), noise_.accel_bias_corr_s,
-            core::radps2dph(noise_.init_gyro_bias_std_radps), core::mps22mg(noise_.init_accel_bias_std_mps2)));
+            core::radps2dph(noise_.init_gyro_bias_std_radps), core::mps22mg(noise_.init_accel_bias_std_mps2),
+            noise_.gyro_misalign_std_rad * 1e3, noise_.gyro_scale_noise_std * 1e6, noise_.gyro_rate_noise_corr_s));
         kfo_.variant = opt_.states == 9 ? kf::Variant::nav9 : opt_.states == 21 ? kf::Variant::scale21 : kf::Variant::bias15;
         if (opt_.states != 9 && opt_.states != 15 && opt_.states != 21) {
             throw core::UsageError(fmt::format("--states {}: expected 9, 15 or 21", opt_.states));
