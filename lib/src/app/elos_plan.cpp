@@ -508,7 +508,7 @@ int elos_bench(const ElosBenchOptions& opt, core::Reporter& report) {
                       three_d ? fmt::format(" x {}", grid.depth()) : std::string(), grid.free_count(),
                       set.scenarios.size()));
     // Baseline: a breadth-first flood of the map, so rows can be compared across loads and machines.
-    const double base_s = set.scenarios.empty() ? 0.0 : plan::baseline_flood_s(grid, set.scenarios.front().start);
+    const double base_s = set.scenarios.empty() ? 0.0 : plan::baseline_flood_s(grid, set.scenarios.front().start, 9);
     print("| algo | solved | mean len/opt | max len/opt | not optimal | median ms | mean ms | median / flood |\n"
           "|---|---:|---:|---:|---:|---:|---:|---:|\n");
     print(fmt::format("| baseline: BFS flood from the first start | - | - | - | - | {:.4f} | {:.4f} | 1 |\n", 1e3 * base_s,
@@ -519,7 +519,7 @@ int elos_bench(const ElosBenchOptions& opt, core::Reporter& report) {
         const plan::BenchResult b = plan::run_benchmark(grid, set.scenarios, a, popt);
         std::string label = plan::to_string(a);
         if (a == plan::Algorithm::jps && grid.dims() == 3 && !grid.isotropic()) label += " (runs astar)";
-        print(fmt::format("| {} | {:.1f}% | {:.4f} | {:.4f} | {} | {:.4f} | {:.4f} | {:.4f} |\n", label,
+        print(fmt::format("| {} | {:.1f}% | {:.4f} | {:.4f} | {} | {:.4f} | {:.4f} | {:.3g} |\n", label,
                           100.0 * b.share_solved, b.mean_ratio, b.max_ratio, b.mismatches.size(), 1e3 * b.median_time_s,
                           1e3 * b.mean_time_s, base_s > 0.0 ? b.median_time_s / base_s : 0.0));
         if ((a == plan::Algorithm::astar || a == plan::Algorithm::jps) && (!b.mismatches.empty() || b.solved < b.scenarios)) {
