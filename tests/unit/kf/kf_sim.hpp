@@ -282,4 +282,24 @@ inline Score run(const Data& d, RunSpec spec) {
     return sc;
 }
 
+/// The sensors of issue 5's accuracy bars: gyro biases (20, -15, 10) deg/h + 3.5 deg/h
+/// Gauss-Markov (1000 s), ARW 0.25 deg/sqrt(h), accel biases (2, -1.5, 1) mg, VRW 0.03 m/s/sqrt(h);
+/// GPS 1 Hz, 1 m / 2 m, 0.1 m/s, outages 200-230 s and 330-360 s.
+inline SensorModel issue5_sensors(std::uint64_t seed) {
+    SensorModel sm;
+    sm.bg_b = Eigen::Vector3d(20, -15, 10) * ohby::core::dph2radps(1.0);
+    sm.gyro_gm_std_radps = ohby::core::dph2radps(3.5);
+    sm.gyro_gm_tau_s = 1000.0;
+    sm.arw_radpss = ohby::core::dpsh2radpss(0.25);
+    sm.ba_b = Eigen::Vector3d(2, -1.5, 1) * ohby::core::mg2mps2(1.0);
+    sm.vrw_mpsss = ohby::core::mpssh2mpsss(0.03);
+    sm.gps_h_std_m = 1.0;
+    sm.gps_v_std_m = 2.0;
+    sm.gps_vel_std_mps = 0.1;
+    sm.gps_rate_hz = 1.0;
+    sm.outages = {{200.0, 230.0}, {330.0, 360.0}};
+    sm.seed = seed;
+    return sm;
+}
+
 }  // namespace kftest

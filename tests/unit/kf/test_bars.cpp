@@ -12,23 +12,6 @@ using namespace ohby;
 
 namespace {
 
-kftest::SensorModel issue5_sensors(std::uint64_t seed) {
-    kftest::SensorModel sm;
-    sm.bg_b = Eigen::Vector3d(20, -15, 10) * core::dph2radps(1.0);
-    sm.gyro_gm_std_radps = core::dph2radps(3.5);
-    sm.gyro_gm_tau_s = 1000.0;
-    sm.arw_radpss = core::dpsh2radpss(0.25);
-    sm.ba_b = Eigen::Vector3d(2, -1.5, 1) * core::mg2mps2(1.0);
-    sm.vrw_mpsss = core::mpssh2mpsss(0.03);
-    sm.gps_h_std_m = 1.0;
-    sm.gps_v_std_m = 2.0;
-    sm.gps_vel_std_mps = 0.1;
-    sm.gps_rate_hz = 1.0;
-    sm.outages = {{200.0, 230.0}, {330.0, 360.0}};
-    sm.seed = seed;
-    return sm;
-}
-
 kftest::RunSpec issue5_spec() {
     kftest::RunSpec spec;
     spec.att_err_deg = Eigen::Vector3d(0.1, -0.1, 1.0);
@@ -37,16 +20,12 @@ kftest::RunSpec issue5_spec() {
     return spec;
 }
 
-}  // namespace
-
-namespace {
-
 std::vector<kftest::Score> bar_runs() {
     static std::vector<kftest::Score> scores = [] {
         const sim::Motion m = kftest::load_motion(OHBY_TEST_DATA "/kf/uav-450s.jsonl");
         std::vector<kftest::Score> out;
         for (std::uint64_t seed : {1u, 2u, 3u}) {
-            const kftest::Data d = kftest::simulate(m, 200.0, issue5_sensors(seed));
+            const kftest::Data d = kftest::simulate(m, 200.0, kftest::issue5_sensors(seed));
             kftest::RunSpec spec = issue5_spec();
             spec.options.smoother = true;
             out.push_back(kftest::run(d, spec));
@@ -92,7 +71,7 @@ TEST_CASE("issue 5 bars not yet met: outage drift <= 2 m, yaw RMS after 100 s <=
 
 TEST_CASE("issue 5 variants side by side: 15/9 states, closed/open loop", "[kf][bars]") {
     const sim::Motion m = kftest::load_motion(OHBY_TEST_DATA "/kf/uav-450s.jsonl");
-    const kftest::Data d = kftest::simulate(m, 200.0, issue5_sensors(1));
+    const kftest::Data d = kftest::simulate(m, 200.0, kftest::issue5_sensors(1));
     struct V {
         const char* name;
         kf::Variant v;

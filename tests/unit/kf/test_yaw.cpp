@@ -12,26 +12,6 @@
 
 using namespace ohby;
 
-namespace {
-
-kftest::SensorModel sensors(std::uint64_t seed) {
-    kftest::SensorModel sm;
-    sm.bg_b = Eigen::Vector3d(20, -15, 10) * core::dph2radps(1.0);
-    sm.gyro_gm_std_radps = core::dph2radps(3.5);
-    sm.gyro_gm_tau_s = 1000.0;
-    sm.arw_radpss = core::dpsh2radpss(0.25);
-    sm.ba_b = Eigen::Vector3d(2, -1.5, 1) * core::mg2mps2(1.0);
-    sm.vrw_mpsss = core::mpssh2mpsss(0.03);
-    sm.gps_h_std_m = 1.0;
-    sm.gps_v_std_m = 2.0;
-    sm.gps_vel_std_mps = 0.1;
-    sm.outages = {{200.0, 230.0}, {330.0, 360.0}};
-    sm.seed = seed;
-    return sm;
-}
-
-}  // namespace
-
 TEST_CASE("yaw error on the issue-5 flight by time window and filter variant", "[.yaw]") {
     const sim::Motion m = kftest::load_motion(OHBY_TEST_DATA "/kf/uav-450s.jsonl");
     struct Variant {
@@ -46,7 +26,7 @@ TEST_CASE("yaw error on the issue-5 flight by time window and filter variant", "
     };
     const double windows[][2] = {{100, 200}, {200, 230}, {230, 330}, {330, 360}, {360, 450}};
     for (std::uint64_t seed : {1u, 2u, 3u}) {
-        const kftest::Data d = kftest::simulate(m, 200.0, sensors(seed));
+        const kftest::Data d = kftest::simulate(m, 200.0, kftest::issue5_sensors(seed));
         for (const Variant& v : variants) {
             kftest::RunSpec spec;
             spec.att_err_deg = Eigen::Vector3d(0.1, -0.1, 1.0);
