@@ -198,6 +198,20 @@ public:
         if (opt_.input_given) {
             auto plan = read_plan(common_.input, common_, report_, opt_.save);
             const auto items = mission_items(plan, opt_.home_at_0);
+            // Fence and rally points of the changed plan go up too, as with start.
+            auto refresh = [&](const std::vector<MissionItemInt>& want, MissionType type) {
+                const auto have = client_->download(type);
+                if (link::same_items(want, have)) return;
+                if (want.empty()) {
+                // As a stopped mission's remaining way-points: they carry no fence or rally records.
+                report_.info(fmt::format("the plan has no {} items; the vehicle keeps its {}", link::to_string(type),
+                                         have.size()));
+                    return;
+                }
+                upload_verified(want, type);
+            };
+            if (!opt_.no_fence) refresh(fence_items(plan), MissionType::fence);
+            refresh(rally_items(plan), MissionType::rally);
             const auto on_vehicle = client_->download(MissionType::mission);
             if (link::same_items(items, on_vehicle)) {
                 report_.info("same mission as on the vehicle: continue signal only");
@@ -362,9 +376,7 @@ std::vector<MissionItemInt> mission_items(const MissionPlan& plan, bool home_at_
     // Home is seq 0 (the vehicle knows its own unless home_at_0); a stream without it flies all.
     const bool has_home = plan.waypoints.front().seq == 0;
     if (home_at_0 && has_home) items.push_back(item_int(mission::home_item(plan.waypoints.front())));
-    for (std::size_t i = has_home ? 1 : 0; i < plan.waypoints.size(); ++i) {
-        for (const auto& m : mission::waypoint_items(plan.waypoints[i])) items.push_back(item_int(m));
-    }
+    for (const auto& m : mission::leg_items(plan.waypoints, has_home ? 1 : 0)) items.push_back(item_int(m));
     return items;
 }
 
@@ -418,13 +430,20 @@ std::vector<rec::Waypoint> waypoints_from_items(const std::vector<MissionItemInt
     std::vector<rec::Waypoint> out;
     std::int64_t seq = first_seq;
     const auto change_speed = static_cast<MavCmd>(mission::mav::do_change_speed);
-    double speed = 0;  // a DO_CHANGE_SPEED applies to the leg to the next way-point; 0: none
-    if (first > 0 && first <= items.size() && items[first - 1].command == change_speed && items[first - 1].param2 > 0)
-        speed = items[first - 1].param2;
+    // A DO_CHANGE_SPEED holds until the next (MAVLink): every way-point after it gets its speed as
+    // speed_mps (the speed of the leg to it), until a change to -2 (the default speed) ends it.
+    std::optional<double> speed;
+    auto change = [&](const MissionItemInt& it) {
+        if (it.param2 > 0) speed = it.param2;
+        if (it.param2 == -2.0f) speed.reset();
+    };
+    for (std::size_t i = 0; i < first && i < items.size(); ++i) {
+        if (items[i].command == change_speed) change(items[i]);
+    }
     for (std::size_t i = first; i < items.size(); ++i) {
         const auto& it = items[i];
         if (it.command == change_speed) {
-            if (it.param2 > 0) speed = it.param2;
+            change(it);
             continue;
         }
         rec::Waypoint w;
@@ -462,10 +481,7 @@ std::vector<rec::Waypoint> waypoints_from_items(const std::vector<MissionItemInt
                 break;
             default: continue;
         }
-        if (speed > 0) {
-            w.speed_mps = speed;
-            speed = 0;
-        }
+        w.speed_mps = speed;
         w.seq = seq++;
         out.push_back(w);
     }

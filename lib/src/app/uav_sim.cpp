@@ -183,7 +183,10 @@ private:
         using link::MavFrame;
         const bool global = it.frame == MavFrame::global || it.frame == MavFrame::global_int ||
                             it.frame == MavFrame::global_relative_alt || it.frame == MavFrame::global_relative_alt_int;
-        if (it.command == do_change_speed) return it.param2 < 0 ? MissionResult::invalid_param2 : MissionResult::accepted;
+        if (it.command == do_change_speed) {  // a speed, -1 (no change) or -2 (back to the default)
+            return it.param2 > 0 || it.param2 == -1.0f || it.param2 == -2.0f ? MissionResult::accepted
+                                                                             : MissionResult::invalid_param2;
+        }
         switch (it.command) {
             case MavCmd::nav_return_to_launch: return MissionResult::accepted;
             case MavCmd::nav_waypoint:
@@ -444,6 +447,7 @@ private:
             }
             if (it.command == do_change_speed) {  // applies from here on; not a place to reach
                 if (it.param2 > 0) speed_mps_ = it.param2;
+                if (it.param2 == -2.0f) speed_mps_ = opt_.speed_mps;
                 advance();
                 continue;
             }

@@ -159,7 +159,10 @@ bool set(double v) { return !std::isnan(v); }
 
 /// Way-points from mission items, after home. Unsupported items are refused or skipped (warned).
 void from_items(const std::vector<Item>& items, Imported& im, const ImportOptions& o) {
-    double speed = 0;  // pending DO_CHANGE_SPEED for the next item; 0 = none
+    // A DO_CHANGE_SPEED holds until the next (MAVLink): the way-points after it get its speed as
+    // speed_mps (the speed of the leg to each), until a change to -2 (the default) ends it.
+    std::optional<double> speed;
+    std::string speed_where;  // the change not yet followed by a way-point
     auto unsupported = [&](const Item& it, const std::string& what) {
         if (!o.skip_unsupported) {
             throw core::DataError(it.where, what + " cannot be expressed as a way-point task "
@@ -169,8 +172,17 @@ void from_items(const std::vector<Item>& items, Imported& im, const ImportOption
     };
     for (const Item& it : items) {
         if (it.command == mav::do_change_speed) {
-            if (set(it.p[1]) && it.p[1] > 0) speed = it.p[1];
-            else im.warnings.push_back(it.where + ": DO_CHANGE_SPEED (178) without a positive speed ignored");
+            if (set(it.p[3]) && it.p[3] != 0) {
+                im.warnings.push_back(it.where + ": DO_CHANGE_SPEED (178) relative to the current speed ignored");
+            } else if (set(it.p[1]) && it.p[1] > 0) {
+                speed = it.p[1];
+                speed_where = it.where;
+            } else if (set(it.p[1]) && it.p[1] == -2) {
+                speed.reset();
+                speed_where = it.where;
+            } else if (!(set(it.p[1]) && it.p[1] == -1)) {
+                im.warnings.push_back(it.where + ": DO_CHANGE_SPEED (178) without a positive speed ignored");
+            }
             continue;
         }
         rec::Waypoint w;
@@ -226,12 +238,13 @@ void from_items(const std::vector<Item>& items, Imported& im, const ImportOption
             im.warnings.push_back(it.where + ": NAV_TAKEOFF (22) pitch " + shortest(it.p[0]) +
                                   " deg not kept (the takeoff task has no pitch)");
         }
-        if (speed > 0) {
-            w.speed_mps = speed;
-            speed = 0;
-        }
+        w.speed_mps = speed;
+        speed_where.clear();
         w.seq = static_cast<std::int64_t>(im.doc.waypoints.size());
         im.doc.waypoints.push_back(w);
+    }
+    if (!speed_where.empty()) {
+        im.warnings.push_back(speed_where + ": DO_CHANGE_SPEED (178) with no way-point after it ignored");
     }
 }
 
@@ -479,12 +492,19 @@ double jnum(const json& j, const std::string& where, const char* field) {
     return j.get<double>();
 }
 
+/// A coordinate: a finite JSON number (null, which jnum reads as unset, is refused here).
+double jcoord(const json& j, const std::string& where, const char* field) {
+    const double v = j.is_null() ? nan : jnum(j, where, field);
+    if (!std::isfinite(v)) throw core::DataError(where, std::string("field \"") + field + "\": expected a number, got " + j.dump());
+    return v;
+}
+
 std::vector<rec::LatLon> latlon_array(const json& arr, const std::string& where) {
     if (!arr.is_array()) throw core::DataError(where, "expected an array of [lat, lon] vertices");
     std::vector<rec::LatLon> out;
     for (const auto& p : arr) {
         if (!p.is_array() || p.size() < 2) throw core::DataError(where, "vertex: expected [lat, lon], got " + p.dump());
-        out.push_back({deg2rad(jnum(p[0], where, "lat")), deg2rad(jnum(p[1], where, "lon"))});
+        out.push_back({deg2rad(jcoord(p[0], where, "lat")), deg2rad(jcoord(p[1], where, "lon"))});
     }
     return out;
 }
@@ -837,7 +857,7 @@ std::vector<rec::LatLon> from_ring(const json& coords, const std::string& where)
     std::vector<rec::LatLon> v;
     for (const auto& p : coords[0]) {
         if (!p.is_array() || p.size() < 2) throw core::DataError(where, "Polygon vertex: expected [lon, lat]");
-        v.push_back({deg2rad(jnum(p[1], where, "lat")), deg2rad(jnum(p[0], where, "lon"))});
+        v.push_back({deg2rad(jcoord(p[1], where, "lat")), deg2rad(jcoord(p[0], where, "lon"))});
     }
     if (v.size() >= 2 && v.front() == v.back()) v.pop_back();
     return v;
@@ -934,8 +954,8 @@ Imported read_geojson(std::string_view text, const std::string& src, const Impor
         if (kind == "waypoint") {
             if (gt != "Point" || !c.is_array() || c.size() < 2) throw core::DataError(where, "waypoint: expected a Point [lon, lat, alt]");
             rec::Waypoint w;
-            w.lon_rad = deg2rad(jnum(c[0], where, "lon"));
-            w.lat_rad = deg2rad(jnum(c[1], where, "lat"));
+            w.lon_rad = deg2rad(jcoord(c[0], where, "lon"));
+            w.lat_rad = deg2rad(jcoord(c[1], where, "lat"));
             std::optional<double> alt;
             opt_from(p, "alt_m", alt, where);
             if (!alt && c.size() >= 3) alt = jnum(c[2], where, "alt");
@@ -957,8 +977,8 @@ Imported read_geojson(std::string_view text, const std::string& src, const Impor
         if (kind == "rally") {
             if (gt != "Point" || !c.is_array() || c.size() < 2) throw core::DataError(where, "rally: expected a Point [lon, lat, alt]");
             rec::Rally r;
-            r.lon_rad = deg2rad(jnum(c[0], where, "lon"));
-            r.lat_rad = deg2rad(jnum(c[1], where, "lat"));
+            r.lon_rad = deg2rad(jcoord(c[0], where, "lon"));
+            r.lat_rad = deg2rad(jcoord(c[1], where, "lat"));
             std::optional<double> alt;
             opt_from(p, "alt_m", alt, where);
             if (!alt && c.size() >= 3) alt = jnum(c[2], where, "alt");
@@ -981,8 +1001,8 @@ Imported read_geojson(std::string_view text, const std::string& src, const Impor
             if (gt == "Polygon") {
                 ob.polygon = from_ring(c, where);
             } else if (gt == "Point" && c.is_array() && c.size() >= 2) {
-                ob.lon_rad = deg2rad(jnum(c[0], where, "lon"));
-                ob.lat_rad = deg2rad(jnum(c[1], where, "lat"));
+                ob.lon_rad = deg2rad(jcoord(c[0], where, "lon"));
+                ob.lat_rad = deg2rad(jcoord(c[1], where, "lat"));
                 opt_from(p, "radius_m", ob.radius_m, where);
                 if (!ob.radius_m) throw core::DataError(where, "point obstacle without radius_m");
             } else {

@@ -60,28 +60,44 @@ std::vector<MavItem> waypoint_items(const rec::Waypoint& w) {
     } else {
         it.frame = frame_of(w.alt_ref, where);
     }
-    std::vector<MavItem> out;
-    if (w.speed_mps) {
-        MavItem s;
-        s.command = mav::do_change_speed;
-        s.frame = mav::frame_mission;
-        s.p[0] = 1;  // ground speed
-        s.p[1] = *w.speed_mps;
-        s.p[2] = -1;  // throttle unchanged
-        s.p[3] = 0;   // absolute speed
-        out.push_back(s);
-    }
-    out.push_back(it);
-    return out;
+    return {it};
 }
 
-std::vector<MavItem> mission_items(const std::vector<rec::Waypoint>& waypoints) {
+namespace {
+
+/// DO_CHANGE_SPEED (178) to `speed_mps`, or back to the vehicle's default speed (-2) when unset.
+MavItem change_speed(const std::optional<double>& speed_mps) {
+    MavItem s;
+    s.command = mav::do_change_speed;
+    s.frame = mav::frame_mission;
+    s.p[0] = 1;                                // ground speed
+    s.p[1] = speed_mps ? *speed_mps : -2.0;    // [m/s]; -2: return to the default speed
+    s.p[2] = -1;                               // throttle unchanged
+    s.p[3] = 0;                                // absolute speed
+    return s;
+}
+
+}  // namespace
+
+std::vector<MavItem> leg_items(const std::vector<rec::Waypoint>& waypoints, std::size_t first) {
+    // speed_mps is the speed of the leg to its way-point; a DO_CHANGE_SPEED holds until the next
+    // one (MAVLink), so a change is written where the leg speed changes, and a way-point without
+    // speed_mps after one with it gets a change back to the default.
     std::vector<MavItem> items;
-    for (std::size_t i = 1; i < waypoints.size(); ++i) {
-        for (const MavItem& it : waypoint_items(waypoints[i])) items.push_back(it);
+    std::optional<double> in_effect;
+    for (std::size_t i = first; i < waypoints.size(); ++i) {
+        const rec::Waypoint& w = waypoints[i];
+        std::vector<MavItem> its = waypoint_items(w);
+        if (w.speed_mps != in_effect) {
+            items.push_back(change_speed(w.speed_mps));
+            in_effect = w.speed_mps;
+        }
+        for (const MavItem& it : its) items.push_back(it);
     }
     return items;
 }
+
+std::vector<MavItem> mission_items(const std::vector<rec::Waypoint>& waypoints) { return leg_items(waypoints, 1); }
 
 MavItem home_item(const rec::Waypoint& home) {
     MavItem it;

@@ -140,21 +140,34 @@ TEST_CASE("mission-upload and the interchange formats share one task mapping", "
     const auto items = app::mission_items(plan, false);
     const auto lib = mission::mission_items(plan.waypoints);
     REQUIRE(items.size() == lib.size());
-    REQUIRE(items.size() == 3);  // DO_CHANGE_SPEED, NAV_WAYPOINT, RTL
+    // DO_CHANGE_SPEED 6, NAV_WAYPOINT, DO_CHANGE_SPEED -2 (a MAVLink speed change holds: the leg
+    // to way-point 2 is back at the default speed), RTL
+    REQUIRE(items.size() == 4);
     for (std::size_t i = 0; i < items.size(); ++i) {
         CHECK(static_cast<int>(items[i].command) == lib[i].command);
         CHECK(static_cast<int>(items[i].frame) == lib[i].frame);
     }
     CHECK(static_cast<int>(items[0].command) == mission::mav::do_change_speed);
     CHECK(items[0].param2 == 6.0f);
-    CHECK(items[2].frame == MavFrame::mission);
-    // Back: the speed belongs to the way-point after it, also when the download starts there.
+    CHECK(static_cast<int>(items[2].command) == mission::mav::do_change_speed);
+    CHECK(items[2].param2 == -2.0f);
+    CHECK(items[3].frame == MavFrame::mission);
+    // Back: the speed belongs to the way-points after it until the reset, also when the download
+    // starts after the change.
     rec::Waypoint here = wp(0, 45, 10, 0);
     const auto back = app::waypoints_from_items(items, 0, 1, here);
     REQUIRE(back.size() == 2);
     CHECK(back[0].speed_mps == 6.0);
     CHECK_FALSE(back[1].speed_mps);
     CHECK(app::waypoints_from_items(items, 1, 1, here)[0].speed_mps == 6.0);
+    // A vehicle's mission with one change at the start (as other planners write it): the speed
+    // holds for every leg after it.
+    std::vector<link::MissionItemInt> sticky = {items[0], items[1], items[1], items[3]};
+    const auto all = app::waypoints_from_items(sticky, 0, 1, here);
+    REQUIRE(all.size() == 3);
+    CHECK(all[0].speed_mps == 6.0);
+    CHECK(all[1].speed_mps == 6.0);
+    CHECK(all[2].speed_mps == 6.0);
 
     // What no item expresses is refused by name, by both paths (no silent NAV_WAYPOINT).
     for (const char* task : {"search_area", "search_building", "locate_window"}) {

@@ -196,8 +196,10 @@ TEST_CASE("tasks map to the documented MAVLink commands") {
         l >> seq >> cur >> frame >> cmd;
         cmds.push_back(cmd);
     }
-    // home 16, takeoff 22, speed 178 then none 16, hover 19, loiter turns 18, loiter unlimited 17, land 21
-    CHECK(cmds == std::vector<int>{16, 22, 178, 16, 19, 18, 17, 21});
+    // home 16, takeoff 22, speed 178 then none 16, back to the default speed 178, hover 19, loiter
+    // turns 18, loiter unlimited 17, land 21
+    CHECK(cmds == std::vector<int>{16, 22, 178, 16, 178, 19, 18, 17, 21});
+    CHECK(wpl.find("\t2\t178\t1\t-2\t") != std::string::npos);    // DO_CHANGE_SPEED -2: the default
     CHECK(wpl.find("\t19\t12.5\t") != std::string::npos);          // hover: p1 hold_s
     CHECK(wpl.find("\t18\t3\t0\t20\t") != std::string::npos);     // loiter turns, radius in p3
     CHECK(wpl.find("\t0\t17\t") != std::string::npos);            // amsl: frame 0
@@ -309,6 +311,12 @@ TEST_CASE("plain GeoJSON without kinds: points are way-points, polygons obstacle
     CHECK(*im.doc.obstacles[0].id == "hut");
     const std::string bad = R"({"type":"FeatureCollection","features":[{"type":"Feature","geometry":{"type":"LineString","coordinates":[]},"properties":{"kind":"track"}}]})";
     CHECK_THROWS_WITH(mission::import_mission(bad, Interchange::geojson, "b"), Catch::Contains("track"));
+    // A null coordinate is refused, not read as NaN (which reached the upload's 1e-7 deg lround).
+    for (const char* kind : {"waypoint", "rally"}) {
+        const std::string nul = std::string(R"({"type":"FeatureCollection","features":[{"type":"Feature","geometry":{"type":"Point","coordinates":[null,47.4,20]},"properties":{"kind":")") +
+                                kind + R"("}}]})";
+        CHECK_THROWS_WITH(mission::import_mission(nul, Interchange::geojson, "n"), Catch::Contains("lon") && Catch::Contains("null"));
+    }
 }
 
 TEST_CASE("malformed inputs name the place") {
@@ -350,12 +358,15 @@ TEST_CASE("QGroundControl's documented plan structure imports with its rally poi
 TEST_CASE("mission items: the one task mapping, with unset parameters as NaN") {
     const auto d = sample(false);
     const auto items = mission::mission_items(d.waypoints);
-    REQUIRE(items.size() == 7);  // takeoff, speed, none, hover, loiter turns, loiter unlimited, land
+    // takeoff, speed, none, speed back to the default, hover, loiter turns, loiter unlimited, land
+    REQUIRE(items.size() == 8);
     CHECK(items[0].command == mission::mav::nav_takeoff);
     CHECK(std::isnan(items[0].p[3]));  // yaw unchanged
     CHECK(items[1].command == mission::mav::do_change_speed);
     CHECK(items[1].frame == mission::mav::frame_mission);
-    CHECK(items[5].frame == mission::mav::frame_global);  // amsl
+    CHECK(items[3].command == mission::mav::do_change_speed);
+    CHECK(items[3].p[1] == -2.0);
+    CHECK(items[6].frame == mission::mav::frame_global);  // amsl
     rec::Waypoint rtl = d.waypoints[1];
     rtl.task = "rtl";
     const auto r = mission::waypoint_items(rtl);
@@ -366,4 +377,31 @@ TEST_CASE("mission items: the one task mapping, with unset parameters as NaN") {
     const std::string plan = mission::export_mission(d, Interchange::plan);
     CHECK(plan.find("null") != std::string::npos);
     CHECK(mission::export_mission(d, Interchange::wpl).find("nan") == std::string::npos);
+}
+
+TEST_CASE("a DO_CHANGE_SPEED holds until the next one: imported as every later leg's speed") {
+    // As Mission Planner writes it: one change after home, way-points, a change back to the
+    // default (-2), a way-point, and a change with nothing after it.
+    const std::string wpl =
+        "QGC WPL 110\n"
+        "0\t1\t0\t16\t0\t0\t0\t0\t47.0\t8.0\t400\t1\n"
+        "1\t0\t2\t178\t1\t7.5\t-1\t0\t0\t0\t0\t1\n"
+        "2\t0\t3\t16\t0\t0\t0\t0\t47.001\t8.0\t20\t1\n"
+        "3\t0\t3\t16\t0\t0\t0\t0\t47.001\t8.001\t20\t1\n"
+        "4\t0\t2\t178\t1\t-2\t-1\t0\t0\t0\t0\t1\n"
+        "5\t0\t3\t16\t0\t0\t0\t0\t47.0\t8.001\t20\t1\n"
+        "6\t0\t2\t178\t1\t3\t-1\t0\t0\t0\t0\t1\n";
+    const auto im = mission::import_mission(wpl, Interchange::wpl, "mp.waypoints");
+    REQUIRE(im.doc.waypoints.size() == 4);
+    CHECK(im.doc.waypoints[1].speed_mps == 7.5);
+    CHECK(im.doc.waypoints[2].speed_mps == 7.5);
+    CHECK_FALSE(im.doc.waypoints[3].speed_mps);
+    bool trailing = false;
+    for (const auto& w : im.warnings) trailing = trailing || w.find("no way-point after it") != std::string::npos;
+    CHECK(trailing);
+    // Written back, the speeds come out as changes where the leg speed changes, and read again
+    // they are the same per-leg speeds.
+    const auto again = mission::import_mission(mission::export_mission(im.doc, Interchange::wpl), Interchange::wpl, "x");
+    REQUIRE(again.doc.waypoints.size() == 4);
+    for (std::size_t i = 0; i < 4; ++i) CHECK(again.doc.waypoints[i].speed_mps == im.doc.waypoints[i].speed_mps);
 }

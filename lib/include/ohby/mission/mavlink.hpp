@@ -43,15 +43,21 @@ struct MavItem {
 /// GLOBAL (0). Throws core::DataError(`where`) for ellipsoid, which MAVLink has no frame for.
 int frame_of(const std::optional<std::string>& alt_ref, const std::string& where);
 
-/// The items of way-point `w` (its task mapped as docs/mission-edit.md tabulates), preceded by
-/// DO_CHANGE_SPEED (178) when it has speed_mps. Throws core::DataError naming the way-point and
+/// The items of way-point `w` (its task mapped as docs/mission-edit.md tabulates; its speed_mps
+/// is written by leg_items, which knows the speed in effect). Throws core::DataError naming the way-point and
 /// the task or field no item expresses: search_building, locate_window and search_area have no
 /// MAVLink command (a search is flown as way-points made by search-area); a parameter the task's
 /// command has no slot for (loiter with hold_s, land with radius_m, ...) is refused, not dropped.
 std::vector<MavItem> waypoint_items(const rec::Waypoint& w);
 
-/// The items of way-points 1..n in order (home, way-point 0, is carried by each format or
-/// vehicle in its own way: see home_item).
+/// The items of way-points first..n in order. speed_mps (the speed of the leg to a way-point)
+/// becomes DO_CHANGE_SPEED (178) where the leg speed changes, and DO_CHANGE_SPEED -2 (back to
+/// the vehicle's default) before the first way-point without one after a way-point with one,
+/// since a MAVLink speed change holds until the next.
+std::vector<MavItem> leg_items(const std::vector<rec::Waypoint>& waypoints, std::size_t first);
+
+/// leg_items from way-point 1 (home, way-point 0, is carried by each format or vehicle in its
+/// own way: see home_item).
 std::vector<MavItem> mission_items(const std::vector<rec::Waypoint>& waypoints);
 
 /// Home as an item (NAV_WAYPOINT, no parameters), for WPL line 0 and ArduPilot's item 0.
