@@ -122,6 +122,17 @@ RtklibStats decode_rtklib(ByteReader& in, Sink& sink, bool keep_going) {
             fail("cannot read latitude, longitude and height");
             continue;
         }
+        // Q (1 fix ... 6 single) and ns are small integers; anything else is a damaged line, not a
+        // value to cast (a float beyond int's range is undefined behaviour; found by fuzz_rtklib).
+        const auto q = num(c.q), ns = num(c.ns);
+        if (q && !(*q >= 0 && *q <= 6 && *q == std::floor(*q))) {
+            fail(fmt::format("quality flag Q \"{}\" is not 0 ... 6", t[static_cast<std::size_t>(c.q)]));
+            continue;
+        }
+        if (ns && !(*ns >= 0 && *ns <= 1000 && *ns == std::floor(*ns))) {
+            fail(fmt::format("satellite count ns \"{}\" is not a count", t[static_cast<std::size_t>(c.ns)]));
+            continue;
+        }
         rec::Gps g;
         // Seconds of week from whole days and the time of day, so no precision is lost to 1970.
         double day_s = std::fmod(*t1970, 86400.0);
@@ -130,14 +141,14 @@ RtklibStats decode_rtklib(ByteReader& in, Sink& sink, bool keep_going) {
         g.lat_rad = core::deg2rad(*lat);
         g.lon_rad = core::deg2rad(*lon);
         g.h_m = *h;
-        if (auto q = num(c.q)) {
-            int qi = static_cast<int>(*q);
+        if (q) {
+            const int qi = static_cast<int>(*q);
             static const char* const kinds[] = {"none", "rtk_fixed", "rtk_float", "dgps", "dgps", "3d", "3d"};
             if (qi >= 1 && qi <= 6) g.fix = kinds[qi];
             if (qi == 1) ++st.fixed;
             if (qi == 2) ++st.float_;
         }
-        if (auto ns = num(c.ns); ns && *ns >= 0) g.sats = static_cast<std::int64_t>(*ns);
+        if (ns) g.sats = static_cast<std::int64_t>(*ns);
         auto nonneg = [](std::optional<double> v) { return v && *v >= 0 ? v : std::nullopt; };
         g.pos_n_std_m = nonneg(num(c.sdn));
         g.pos_e_std_m = nonneg(num(c.sde));

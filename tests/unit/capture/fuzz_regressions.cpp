@@ -9,6 +9,7 @@
 
 #include "ohby/capture/bytes.hpp"
 #include "ohby/capture/dataflash.hpp"
+#include "ohby/capture/rtklib.hpp"
 #include "ohby/capture/ulog.hpp"
 #include "ohby/core/error.hpp"
 
@@ -103,4 +104,36 @@ TEST_CASE("fuzz: a DataFlash IMU whose instance column is a NaN float belongs to
     st = decode_dataflash(in1, sink, o);
     CHECK(st.imu_first == 1);
     CHECK(st.imu == 1);
+}
+
+TEST_CASE("fuzz: an RTKLIB quality flag or satellite count beyond int is a damaged line, not a cast") {
+    // fuzz_rtklib: UBSan "1.88889e+72 is outside the range of representable values of type 'int'"
+    // (Q was cast to int unchecked; ns likewise to int64).
+    const std::string head =
+        "%  GPST                  latitude(deg) longitude(deg)  height(m)   Q  ns   sdn(m)   sde(m)   sdu(m)\n";
+    const std::string good = "2025/08/28 17:30:39.749   40.096691600 -105.147166500  1601.4350   1  25   0.0099   0.0099   0.0100\n";
+    for (const std::string bad : {"2025/08/28 17:30:39.999   40.096691600 -105.147166500  1601.4350   1.8e72  25   0.0099   0.0099   0.0100\n",
+                                  "2025/08/28 17:30:39.999   40.096691600 -105.147166500  1601.4350   1  1e300   0.0099   0.0099   0.0100\n",
+                                  "2025/08/28 17:30:39.999   40.096691600 -105.147166500  1601.4350   2.5  25   0.0099   0.0099   0.0100\n"}) {
+        const std::string text = head + good + bad;
+        {
+            MemorySource src(text, "q.pos");
+            ByteReader in(src);
+            Keep k;
+            CHECK_THROWS_AS(decode_rtklib(in, k, false), core::DataError);
+        }
+        MemorySource src(text, "q.pos");
+        ByteReader in(src);
+        Keep k;
+        const RtklibStats st = decode_rtklib(in, k, true);
+        CHECK(st.skipped == 1);
+        REQUIRE(k.gpss.size() == 1);
+        CHECK(k.gpss[0].sats == 25);
+    }
+    // The input the fuzzer found (strict: a typed error).
+    const std::string found = regression("rtklib", "q-huge");
+    MemorySource src(found, "found");
+    ByteReader in(src);
+    Keep k;
+    CHECK_THROWS_AS(decode_rtklib(in, k, false), core::DataError);
 }
