@@ -12,9 +12,12 @@
 #include "ohby/capture/rtklib.hpp"
 #include "ohby/capture/ulog.hpp"
 #include "ohby/core/error.hpp"
+#include "ulog_bytes.hpp"
 
 using namespace ohby;
 using namespace ohby::capture;
+using ulogtest::le;
+using ulogtest::ulog_msg;
 
 namespace {
 
@@ -34,21 +37,6 @@ std::string regression(const std::string& target, const std::string& name) {
     std::string s((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
     REQUIRE(!s.empty());
     return s.substr(1);
-}
-
-/// A ULog message: uint16 size, uint8 type, payload.
-std::string ulog_msg(char type, const std::string& payload) {
-    std::string m;
-    m += static_cast<char>(payload.size() & 0xFF);
-    m += static_cast<char>(payload.size() >> 8);
-    m += type;
-    return m + payload;
-}
-
-std::string le(std::uint64_t v, int n) {
-    std::string s;
-    for (int i = 0; i < n; ++i) s += static_cast<char>((v >> (8 * i)) & 0xFF);
-    return s;
 }
 
 }  // namespace

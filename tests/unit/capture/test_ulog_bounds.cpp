@@ -9,33 +9,26 @@
 
 #include "ohby/capture/ulog.hpp"
 #include "ohby/core/error.hpp"
+#include "ulog_bytes.hpp"
 
 using namespace ohby;
 using namespace ohby::capture;
 
 namespace {
 
-std::string msg(char type, const std::string& payload) {
-    std::string m;
-    m += static_cast<char>(payload.size() & 0xFF);
-    m += static_cast<char>(payload.size() >> 8);
-    m += type;
-    return m + payload;
-}
-
 std::string header() { return std::string(ulog_magic, 7) + '\x01' + std::string(8, '\0'); }
 
 /// An 'I' message: key "char[n] name", value the n bytes.
 std::string info(const std::string& name, const std::string& value) {
     std::string key = fmt::format("char[{}] {}", value.size(), name);
-    return msg('I', std::string(1, static_cast<char>(key.size())) + key + value);
+    return ulogtest::ulog_msg('I', std::string(1, static_cast<char>(key.size())) + key + value);
 }
 
 std::string param(const std::string& name, float v) {
     std::string key = "float " + name;
     std::string val(4, '\0');
     std::memcpy(&val[0], &v, 4);
-    return msg('P', std::string(1, static_cast<char>(key.size())) + key + val);
+    return ulogtest::ulog_msg('P', std::string(1, static_cast<char>(key.size())) + key + val);
 }
 
 struct Warnings : Sink {
@@ -94,16 +87,16 @@ TEST_CASE("ulog bounds: parameters beyond 100000 are counted and skipped, lookup
 
 TEST_CASE("ulog bounds: more than 65536 formats or subscriptions is a clear error") {
     std::string log = header();
-    for (int i = 0; i < 65537; ++i) log += msg('F', fmt::format("t{}:uint64_t timestamp;", i));
+    for (int i = 0; i < 65537; ++i) log += ulogtest::ulog_msg('F', fmt::format("t{}:uint64_t timestamp;", i));
     Warnings w;
     CHECK_THROWS_WITH(decode(log, w), Catch::Contains("more than 65536 format definitions"));
 
-    std::string subs = header() + msg('F', "t:uint64_t timestamp;");
+    std::string subs = header() + ulogtest::ulog_msg('F', "t:uint64_t timestamp;");
     for (int i = 0; i < 65537; ++i) {
         std::string p(3, '\0');
         p[1] = static_cast<char>(i & 0xFF);
         p[2] = static_cast<char>((i >> 8) & 0xFF);
-        subs += msg('A', p + "t");
+        subs += ulogtest::ulog_msg('A', p + "t");
     }
     CHECK_THROWS_WITH(decode(subs, w), Catch::Contains("more than 65536 subscriptions"));
 }

@@ -13,9 +13,12 @@
 
 #include "ohby/capture/ulog.hpp"
 #include "ohby/core/error.hpp"
+#include "ulog_bytes.hpp"
 
 using namespace ohby;
 using namespace ohby::capture;
+using ulogtest::le;
+using ulogtest::ulog_msg;
 
 namespace {
 
@@ -199,24 +202,6 @@ TEST_CASE("ulog gps: a log whose alt_ellipsoid is zero uses MSL, or MSL + --geoi
     CHECK(corrected.gpss[5].h_m == Approx(*corrected.gpss[5].alt_msl_m + 39.95).margin(1e-9));
     CHECK(corrected.gpss[5].h_m == Approx(plain.gpss[5].h_m).margin(0.1));
 }
-
-namespace {
-
-std::string ulog_msg(char type, const std::string& payload) {
-    std::string m;
-    m += static_cast<char>(payload.size() & 0xFF);
-    m += static_cast<char>(payload.size() >> 8);
-    m += type;
-    return m + payload;
-}
-
-std::string le(std::uint64_t v, int n) {
-    std::string s;
-    for (int i = 0; i < n; ++i) s += static_cast<char>((v >> (8 * i)) & 0xFF);
-    return s;
-}
-
-}  // namespace
 
 TEST_CASE("ulog gps: timestamp_sample is the time only when set and not after timestamp", "[ulog][gps]") {
     std::string log = std::string(ulog_magic, 7) + '\x01' + le(0, 8);
