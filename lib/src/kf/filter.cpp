@@ -47,6 +47,7 @@
 #include "ohby/core/error.hpp"
 #include "ohby/core/units.hpp"
 #include "ohby/math/rotation.hpp"
+#include "ohby/sim/sensors.hpp"
 
 namespace ohby::kf {
 
@@ -717,45 +718,25 @@ bool StillDetector::add(const Eigen::Vector3d& w_ib_b, const Eigen::Vector3d& f_
 
 namespace {
 
-/// The parameters of one nav-sim IMU grade the filter's noise model uses (lib/src/sim/sensors.cpp,
-/// docs/nav-sim.md; a unit test keeps the two tables equal).
-struct Grade {
-    const char* name;
-    double gyro_bias_std_radps, gyro_instability_radps, gyro_corr_s, gyro_arw_radpss, gyro_scale_std;
-    double accel_bias_std_mps2, accel_instability_mps2, accel_corr_s, accel_vrw_mpsss, accel_scale_std;
-    double gyro_misalign_std_rad;
-};
-
-const Grade grades[] = {
-    {"perfect", 0, 0, 3600, 0, 0, 0, 0, 3600, 0, 0, 0},
-    {"consumer", core::dph2radps(360.0), core::dph2radps(20.0), 300.0, core::dpsh2radpss(0.3), 1e-2,  //
-     core::mg2mps2(10.0), core::mg2mps2(0.1), 300.0, core::mpssh2mpsss(0.235), 1e-2, 10e-3},
-    {"industrial", core::dph2radps(25.0), core::dph2radps(8.0), 1000.0, core::dpsh2radpss(0.48), 1e-3,  //
-     core::mg2mps2(2.0), core::ug2mps2(13.0), 1000.0, core::mpssh2mpsss(0.037), 1e-3, 1.5e-3},
-    {"tactical", core::dph2radps(1.0), core::dph2radps(0.3), 3600.0, core::dpsh2radpss(0.125), 150e-6,  //
-     core::mg2mps2(1.0), core::ug2mps2(100.0), 3600.0, core::mpssh2mpsss(0.0198), 300e-6, 0.5e-3},
-    {"navigation", core::dph2radps(0.01), core::dph2radps(0.003), 3600.0, core::dpsh2radpss(0.002), 5e-6,  //
-     core::ug2mps2(30.0), core::ug2mps2(10.0), 3600.0, core::mpssh2mpsss(0.003), 100e-6, 0.02e-3},
-};
-
-/// The filter's model of a grade: the same random walks and Gauss-Markov processes (std and
-/// correlation time), a turn-on bias std combining the grade's constant bias with the Gauss-Markov
-/// part's steady state (nav-sim starts it there), scale-factor stds as the grade's (a constant
-/// error: the Gauss-Markov variance starts and stays at its steady state). Initial attitude: what
-/// levelling on biased accelerometers leaves, dtheta = b_a / g (at least 0.05 deg), and what
-/// gyrocompassing with biased gyros leaves at 45 deg latitude, dpsi = b_g / (omega_ie cos L)
-/// (both Groves (2013) section 5.6.1), kept within 0.1 to 5 deg (kf-fuse does not use a worse
-/// gyrocompass: the yaw is then given, or taken from the GPS course).
-Noise from_grade(const Grade& g) {
+/// The filter's model of nav-sim's grade `g` (sim::imu_grades(), the one table of the grades):
+/// the same random walks and Gauss-Markov processes (std and correlation time), a turn-on bias
+/// std combining the grade's constant bias with the Gauss-Markov part's steady state (nav-sim
+/// starts it there), scale-factor stds as the grade's (a constant error: the Gauss-Markov
+/// variance starts and stays at its steady state). Initial attitude: what levelling on biased
+/// accelerometers leaves, dtheta = b_a / g (at least 0.05 deg), and what gyrocompassing with
+/// biased gyros leaves at 45 deg latitude, dpsi = b_g / (omega_ie cos L) (both Groves (2013)
+/// section 5.6.1), kept within 0.1 to 5 deg (kf-fuse does not use a worse gyrocompass: the yaw
+/// is then given, or taken from the GPS course).
+Noise from_grade(const sim::ImuGrade& g) {
     Noise n;
     n.gyro_arw_radpss = g.gyro_arw_radpss;
     n.accel_vrw_mpsss = g.accel_vrw_mpsss;
-    n.gyro_bias_std_radps = g.gyro_instability_radps;
-    n.gyro_bias_corr_s = g.gyro_corr_s;
-    n.accel_bias_std_mps2 = g.accel_instability_mps2;
-    n.accel_bias_corr_s = g.accel_corr_s;
-    n.init_gyro_bias_std_radps = std::hypot(g.gyro_bias_std_radps, g.gyro_instability_radps);
-    n.init_accel_bias_std_mps2 = std::hypot(g.accel_bias_std_mps2, g.accel_instability_mps2);
+    n.gyro_bias_std_radps = g.gyro_bias_instability_radps;
+    n.gyro_bias_corr_s = g.gyro_corr_time_s;
+    n.accel_bias_std_mps2 = g.accel_bias_instability_mps2;
+    n.accel_bias_corr_s = g.accel_corr_time_s;
+    n.init_gyro_bias_std_radps = std::hypot(g.gyro_bias_std_radps, g.gyro_bias_instability_radps);
+    n.init_accel_bias_std_mps2 = std::hypot(g.accel_bias_std_mps2, g.accel_bias_instability_mps2);
     n.gyro_scale_std = n.init_gyro_scale_std = g.gyro_scale_std;
     n.accel_scale_std = n.init_accel_scale_std = g.accel_scale_std;
     n.gyro_scale_corr_s = n.accel_scale_corr_s = 3600.0;
@@ -771,7 +752,7 @@ Noise from_grade(const Grade& g) {
 
 Noise noise_preset(const std::string& name) {
     if (name == "default") return Noise{};
-    for (const Grade& g : grades) {
+    for (const sim::ImuGrade& g : sim::imu_grades()) {
         if (name == g.name) return from_grade(g);
     }
     std::string names;
@@ -781,7 +762,7 @@ Noise noise_preset(const std::string& name) {
 
 std::vector<std::string> noise_presets() {
     std::vector<std::string> out{"default"};
-    for (const Grade& g : grades) out.push_back(g.name);
+    for (const sim::ImuGrade& g : sim::imu_grades()) out.push_back(g.name);
     return out;
 }
 

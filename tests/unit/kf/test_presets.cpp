@@ -1,4 +1,4 @@
-// The filter's noise presets against nav-sim's IMU grades (lib/src/sim): the same numbers.
+// The filter's noise presets are built from nav-sim's IMU grades (sim::imu_grades()): the mapping.
 #include <catch2/catch.hpp>
 
 #include <cmath>
