@@ -207,21 +207,12 @@ Decimal nearest_decimal(long double w, int prec) {
     return d;
 }
 
-/// The SI value a reader gets from the decimal's text (the same decimal_si, or strtold of the
-/// text when that cannot decide), so the writer checks exactly what the reader will compute.
-double decimal_to_si(const Decimal& d, long double si_per_wire, const char* text, std::size_t len) {
-    double si = 0, wire = 0;
-    if (decimal_si(d.m, d.shift, d.neg, si_per_wire, si, wire)) return si;
-    if (len == 0 || !slow_si(text, len, si_per_wire, si, wire)) return NAN;
-    return si;
-}
-
 /// Lays out the significant digits d[0..n) (no trailing zeros, d[0] != '0') of a number whose
-/// leading digit has decimal exponent e, as fmt's "{}" does: plain notation for exponents
-/// lo..hi-1, else d.ddde+-xx (a sign and at least two exponent digits). Returns the end.
-char* layout(char* p, bool neg, const char* digits, int n, int e, int lo, int hi) {
+/// leading digit has decimal exponent e: plain notation for exponents -5..16, else d.ddde+-xx
+/// (a sign and at least two exponent digits, as fmt writes exponents). Returns the end.
+char* layout(char* p, bool neg, const char* digits, int n, int e) {
     if (neg) *p++ = '-';
-    if (e >= lo && e < hi) {
+    if (e >= -5 && e < 17) {
         if (e >= 0) {
             for (int i = 0; i <= e; ++i) *p++ = i < n ? digits[i] : '0';
             if (n > e + 1) {
@@ -264,7 +255,7 @@ std::size_t write_decimal(const Decimal& d, char* buf) {
     const int n0 = static_cast<int>(fmt::format_to(digits, FMT_COMPILE("{}"), d.m) - digits);
     int n = n0;
     while (n > 1 && digits[n - 1] == '0') --n;
-    return static_cast<std::size_t>(layout(buf, d.neg, digits, n, n0 - 1 - d.shift, -5, 17) - buf);
+    return static_cast<std::size_t>(layout(buf, d.neg, digits, n, n0 - 1 - d.shift) - buf);
 }
 
 }  // namespace
@@ -368,12 +359,14 @@ void append_scaled(std::string& out, double si, long double si_per_wire) {
     Decimal d;
     for (int prec = 15; prec <= 19; ++prec) {
         d = nearest_decimal(w, prec);
-        double fast = 0, wire = 0;
-        if (decimal_si(d.m, d.shift, d.neg, si_per_wire, fast, wire)) {
-            if (fast == si) break;
+        // What a reader computes from this decimal: decimal_si, or strtold of its text when that
+        // cannot decide (parse_scaled does the same).
+        double back = 0, wire = 0;
+        if (!decimal_si(d.m, d.shift, d.neg, si_per_wire, back, wire) &&
+            !slow_si(buf, write_decimal(d, buf), si_per_wire, back, wire)) {
             continue;
         }
-        if (decimal_to_si(d, si_per_wire, buf, write_decimal(d, buf)) == si) break;
+        if (back == si) break;
     }
     // (19 digits always resolve si; were it not so, the nearest 19-digit value is written.)
     out.append(buf, write_decimal(d, buf));
