@@ -568,9 +568,10 @@ private:
         const bool slow = speed < opt_.zupt_speed_mps;
         if (opt_.zupt && still && slow) {
             log(filter_->update_zupt(0.02));
-            // Floored at 1e-7 rad/s (0.02 deg/h, below a navigation-grade ARW over a block): an
-            // error-free preset (ARW 0) would otherwise give the update a zero noise.
-            log(filter_->update_zaru(block_w, std::max(noise_.gyro_arw_radpss / std::sqrt(block_s), 1e-7)));
+            // Floored (0.02 deg/h, below a navigation-grade ARW over a block): an error-free preset
+            // (ARW 0) would otherwise give the update a zero noise.
+            constexpr double zaru_std_floor_radps = 1e-7;
+            log(filter_->update_zaru(block_w, std::max(noise_.gyro_arw_radpss / std::sqrt(block_s), zaru_std_floor_radps)));
         } else if (opt_.nhc) {
             const kf::UpdateInfo i = filter_->update_nhc(0.1);
             log(i);

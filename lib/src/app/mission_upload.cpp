@@ -203,9 +203,9 @@ public:
                 const auto have = client_->download(type);
                 if (link::same_items(want, have)) return;
                 if (want.empty()) {
-                // As a stopped mission's remaining way-points: they carry no fence or rally records.
-                report_.info(fmt::format("the plan has no {} items; the vehicle keeps its {}", link::to_string(type),
-                                         have.size()));
+                    // As a stopped mission's remaining way-points: they carry no fence or rally records.
+                    report_.info(fmt::format("the plan has no {} items; the vehicle keeps its {}",
+                                             link::to_string(type), have.size()));
                     return;
                 }
                 upload_verified(want, type);
@@ -435,7 +435,7 @@ std::vector<rec::Waypoint> waypoints_from_items(const std::vector<MissionItemInt
     std::optional<double> speed;
     auto change = [&](const MissionItemInt& it) {
         if (it.param2 > 0) speed = it.param2;
-        if (it.param2 == -2.0f) speed.reset();
+        if (it.param2 == static_cast<float>(mission::mav::speed_default)) speed.reset();
     };
     for (std::size_t i = 0; i < first && i < items.size(); ++i) {
         if (items[i].command == change_speed) change(items[i]);

@@ -59,7 +59,8 @@ std::string_view mode_name(Mode m) {
     return "?";
 }
 
-/// DO_CHANGE_SPEED (178): param2 the new speed [m/s] (the mission library's speed_mps item).
+/// DO_CHANGE_SPEED (178): param2 the new speed [m/s], or mission::mav::speed_unchanged /
+/// speed_default (the mission library's speed_mps items).
 constexpr auto do_change_speed = static_cast<MavCmd>(mission::mav::do_change_speed);
 
 bool positional(MavCmd c) {
@@ -183,9 +184,11 @@ private:
         using link::MavFrame;
         const bool global = it.frame == MavFrame::global || it.frame == MavFrame::global_int ||
                             it.frame == MavFrame::global_relative_alt || it.frame == MavFrame::global_relative_alt_int;
-        if (it.command == do_change_speed) {  // a speed, -1 (no change) or -2 (back to the default)
-            return it.param2 > 0 || it.param2 == -1.0f || it.param2 == -2.0f ? MissionResult::accepted
-                                                                             : MissionResult::invalid_param2;
+        if (it.command == do_change_speed) {  // a speed, "unchanged" or "back to the default"
+            return it.param2 > 0 || it.param2 == float(mission::mav::speed_unchanged) ||
+                           it.param2 == float(mission::mav::speed_default)
+                       ? MissionResult::accepted
+                       : MissionResult::invalid_param2;
         }
         switch (it.command) {
             case MavCmd::nav_return_to_launch: return MissionResult::accepted;
@@ -447,7 +450,7 @@ private:
             }
             if (it.command == do_change_speed) {  // applies from here on; not a place to reach
                 if (it.param2 > 0) speed_mps_ = it.param2;
-                if (it.param2 == -2.0f) speed_mps_ = opt_.speed_mps;
+                if (it.param2 == float(mission::mav::speed_default)) speed_mps_ = opt_.speed_mps;
                 advance();
                 continue;
             }

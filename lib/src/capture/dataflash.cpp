@@ -370,14 +370,13 @@ private:
             double h = num(ti, 8, p);
             if (std::isfinite(h) && h >= 0 && h < 99.99) g.hdop = h;  // 99.99 is "unknown" in AP_GPS
         }
-        release_gps(std::nullopt);
+        release_gps(std::nullopt);  // the previous one, if its GPA never came
+        held_gps_ = g;
         if (have_und_format_) {
             // The GPA of the same TimeUS follows: hold the record for its undulation.
-            held_gps_ = g;
             held_gps_time_ = dataflash_number(ti.f, ti.t, p);
             return;
         }
-        held_gps_ = g;
         release_gps(std::nullopt);
     }
 

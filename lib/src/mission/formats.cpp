@@ -108,8 +108,6 @@ namespace {
 
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
-std::string wp_name(const rec::Waypoint& w) { return waypoint_name(w); }
-
 /// One MAVLink mission item read from a file, with where it was read.
 struct Item : MavItem {
     std::string where;  ///< source:line or source: item k
@@ -177,10 +175,10 @@ void from_items(const std::vector<Item>& items, Imported& im, const ImportOption
             } else if (set(it.p[1]) && it.p[1] > 0) {
                 speed = it.p[1];
                 speed_where = it.where;
-            } else if (set(it.p[1]) && it.p[1] == -2) {
+            } else if (set(it.p[1]) && it.p[1] == mav::speed_default) {
                 speed.reset();
                 speed_where = it.where;
-            } else if (!(set(it.p[1]) && it.p[1] == -1)) {
+            } else if (!(set(it.p[1]) && it.p[1] == mav::speed_unchanged)) {
                 im.warnings.push_back(it.where + ": DO_CHANGE_SPEED (178) without a positive speed ignored");
             }
             continue;
@@ -384,7 +382,7 @@ std::string write_thesis(const Document& d) {
     std::string s = shortest(rad2deg(*m.lat_max_rad)) + " " + shortest(rad2deg(*m.lon_max_rad)) + " " +
                     shortest(rad2deg(*m.lat_min_rad)) + " " + shortest(rad2deg(*m.lon_min_rad)) + "\n";
     for (const auto& w : d.waypoints) {
-        auto no = [&](const char* f) { throw core::DataError(wp_name(w), std::string(f) + " cannot be expressed in the thesis mission file"); };
+        auto no = [&](const char* f) { throw core::DataError(waypoint_name(w), std::string(f) + " cannot be expressed in the thesis mission file"); };
         if (w.alt_ref && *w.alt_ref != "home") no("alt_ref");
         if (w.hold_s) no("hold_s");
         if (w.loiter_turns) no("loiter_turns");
@@ -623,7 +621,7 @@ rec::Nofly nofly_from(const std::vector<rec::LatLon>& poly, const json& x, const
 std::string write_plan(const Document& d) {
     need_home(d);
     const rec::Waypoint& h = d.waypoints.front();
-    if (h.alt_ref && *h.alt_ref == "ellipsoid") throw core::DataError(wp_name(h), "alt_ref ellipsoid cannot be expressed in a .plan");
+    if (h.alt_ref && *h.alt_ref == "ellipsoid") throw core::DataError(waypoint_name(h), "alt_ref ellipsoid cannot be expressed in a .plan");
     json items = json::array();
     int jump = 1;
     for (const MavItem& it : mission_items(d.waypoints)) {
@@ -921,6 +919,24 @@ std::string write_geojson(const Document& d) {
     return json{{"type", "FeatureCollection"}, {"features", feats}}.dump() + "\n";
 }
 
+/// The Point geometry [lon, lat, alt] and the seq, alt_m and alt_ref properties of a way-point or
+/// rally point feature (alt_m wins over the third coordinate; seq defaults to `index`).
+template <class R>
+void point_feature(const std::string& gt, const json& c, const json& p, const std::string& where, const std::string& kind,
+                   std::size_t index, R& r) {
+    if (gt != "Point" || !c.is_array() || c.size() < 2) throw core::DataError(where, kind + ": expected a Point [lon, lat, alt]");
+    r.lon_rad = deg2rad(jcoord(c[0], where, "lon"));
+    r.lat_rad = deg2rad(jcoord(c[1], where, "lat"));
+    std::optional<double> alt;
+    opt_from(p, "alt_m", alt, where);
+    if (!alt && c.size() >= 3) alt = jnum(c[2], where, "alt");
+    r.alt_m = alt.value_or(0.0);
+    std::optional<std::int64_t> seq;
+    opt_from(p, "seq", seq, where);
+    r.seq = seq.value_or(static_cast<std::int64_t>(index));
+    opt_from(p, "alt_ref", r.alt_ref, where);
+}
+
 Imported read_geojson(std::string_view text, const std::string& src, const ImportOptions& o) {
     Imported im;
     const json j = parse_json(text, src);
@@ -952,18 +968,8 @@ Imported read_geojson(std::string_view text, const std::string& src, const Impor
             continue;
         }
         if (kind == "waypoint") {
-            if (gt != "Point" || !c.is_array() || c.size() < 2) throw core::DataError(where, "waypoint: expected a Point [lon, lat, alt]");
             rec::Waypoint w;
-            w.lon_rad = deg2rad(jcoord(c[0], where, "lon"));
-            w.lat_rad = deg2rad(jcoord(c[1], where, "lat"));
-            std::optional<double> alt;
-            opt_from(p, "alt_m", alt, where);
-            if (!alt && c.size() >= 3) alt = jnum(c[2], where, "alt");
-            w.alt_m = alt.value_or(0.0);
-            std::optional<std::int64_t> seq;
-            opt_from(p, "seq", seq, where);
-            w.seq = seq.value_or(static_cast<std::int64_t>(wps.size()));
-            opt_from(p, "alt_ref", w.alt_ref, where);
+            point_feature(gt, c, p, where, kind, wps.size(), w);
             opt_from(p, "task", w.task, where);
             if (w.task && !known_task(*w.task)) throw core::DataError(where, "unknown task \"" + *w.task + "\"");
             opt_from(p, "hold_s", w.hold_s, where);
@@ -975,18 +981,8 @@ Imported read_geojson(std::string_view text, const std::string& src, const Impor
             continue;
         }
         if (kind == "rally") {
-            if (gt != "Point" || !c.is_array() || c.size() < 2) throw core::DataError(where, "rally: expected a Point [lon, lat, alt]");
             rec::Rally r;
-            r.lon_rad = deg2rad(jcoord(c[0], where, "lon"));
-            r.lat_rad = deg2rad(jcoord(c[1], where, "lat"));
-            std::optional<double> alt;
-            opt_from(p, "alt_m", alt, where);
-            if (!alt && c.size() >= 3) alt = jnum(c[2], where, "alt");
-            r.alt_m = alt.value_or(0.0);
-            std::optional<std::int64_t> seq;
-            opt_from(p, "seq", seq, where);
-            r.seq = seq.value_or(static_cast<std::int64_t>(rallies.size()));
-            opt_from(p, "alt_ref", r.alt_ref, where);
+            point_feature(gt, c, p, where, kind, rallies.size(), r);
             if (r.alt_ref && *r.alt_ref != "home" && *r.alt_ref != "amsl" && *r.alt_ref != "ellipsoid")
                 throw core::DataError(where, "unknown alt_ref \"" + *r.alt_ref + "\"");
             opt_from(p, "name", r.name, where);

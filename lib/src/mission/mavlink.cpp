@@ -71,7 +71,7 @@ MavItem change_speed(const std::optional<double>& speed_mps) {
     s.command = mav::do_change_speed;
     s.frame = mav::frame_mission;
     s.p[0] = 1;                                // ground speed
-    s.p[1] = speed_mps ? *speed_mps : -2.0;    // [m/s]; -2: return to the default speed
+    s.p[1] = speed_mps ? *speed_mps : mav::speed_default;  // [m/s]
     s.p[2] = -1;                               // throttle unchanged
     s.p[3] = 0;                                // absolute speed
     return s;

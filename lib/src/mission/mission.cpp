@@ -11,6 +11,7 @@
 #include "ohby/core/error.hpp"
 #include "ohby/core/units.hpp"
 #include "ohby/geo/wgs84.hpp"
+#include "ohby/mission/mavlink.hpp"
 
 namespace ohby::mission {
 
@@ -258,7 +259,7 @@ Validation validate(const Document& d, const ValidateOptions& o) {
     const rec::Waypoint& home = d.waypoints.front();
     const geo::LocalNed f({home.lat_rad, home.lon_rad, 0.0});
     auto wname = [&](std::size_t i) { return "waypoint " + std::to_string(i); };
-    auto rname = [&](std::size_t i) { return "rally " + std::to_string(d.rallies[i].seq); };
+    auto rname = [&](std::size_t i) { return rally_name(d.rallies[i]); };
     for (std::size_t i = 0; i < d.rallies.size(); ++i) {
         if (d.rallies[i].seq != static_cast<std::int64_t>(i)) find(rname(i), "out of sequence: at position " + std::to_string(i));
     }

@@ -73,6 +73,11 @@ Motion mission_motion(const std::vector<MissionPoint>& pts, const MissionOptions
         advance(s);
     };
 
+    auto hold = [&](double duration_s) {  // keep speed and heading for duration_s
+        const double t = m.t_end_s();
+        m.hold(duration_s);
+        pos += m.displacement_m(t, m.t_end_s());
+    };
     // A straight leg from rest to rest: up to speed u (distance u T / 2), on, and down again.
     auto straight_to = [&](const Vector2d& target, double u, const std::string& where) {
         const double L = (target - pos).norm();
@@ -82,9 +87,7 @@ Motion mission_motion(const std::vector<MissionPoint>& pts, const MissionOptions
         Segment s = seg("speed", where);
         s.speed_mps = ur;
         advance(s);
-        const double t = m.t_end_s();
-        m.hold(std::max(0.0, (L - ur * o.transition_s) / ur));
-        pos += m.displacement_m(t, m.t_end_s());
+        hold(std::max(0.0, (L - ur * o.transition_s) / ur));
         advance(seg("hover", where));
     };
     // Clockwise circles about `centre` (see the header): the start point is found from a trial
@@ -165,11 +168,6 @@ Motion mission_motion(const std::vector<MissionPoint>& pts, const MissionOptions
                 if (converged) break;
             }
         }
-        auto hold = [&](double duration_s) {
-            const double t = m.t_end_s();
-            m.hold(duration_s);
-            pos += m.displacement_m(t, m.t_end_s());
-        };
         if (stop) {
             // Decelerate from u to rest over the transition: distance u T / 2 (smoothstep mean 1/2).
             hold(std::max(0.0, (remaining - 0.5 * u * o.transition_s) / u));

@@ -59,8 +59,9 @@ std::vector<rec::Rally> rally_from_items(const std::vector<link::MissionItemInt>
 /// polygons (5002); non-strict (threat) zones are not uploaded.
 std::vector<link::MissionItemInt> fence_items(const MissionPlan& plan);
 /// Way-points for mission items from `first` on, numbered from `first_seq`; items without a
-/// position (RTL) take the position of `here`. A DO_CHANGE_SPEED (also the one just before
-/// `first`) becomes speed_mps of the next way-point; other non-navigation items are skipped.
+/// position (RTL) take the position of `here`. A DO_CHANGE_SPEED (also one before `first`) holds
+/// until the next: its speed is speed_mps of every way-point after it, until a change back to the
+/// default speed; other non-navigation items are skipped.
 std::vector<rec::Waypoint> waypoints_from_items(const std::vector<link::MissionItemInt>& items, std::size_t first,
                                                 std::int64_t first_seq, const rec::Waypoint& here);
 

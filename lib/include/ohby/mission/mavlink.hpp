@@ -22,6 +22,10 @@ constexpr int nav_return_to_launch = 20;
 constexpr int nav_land = 21;
 constexpr int nav_takeoff = 22;
 constexpr int do_change_speed = 178;
+/// DO_CHANGE_SPEED param2 values that are not a speed (common.xml): keep the current speed, or
+/// return to the vehicle's default speed.
+constexpr double speed_unchanged = -1.0;
+constexpr double speed_default = -2.0;
 constexpr int nav_rally_point = 5100;
 /// MAV_FRAME values the mapping writes.
 constexpr int frame_global = 0;               ///< altitude above mean sea level
