@@ -91,6 +91,11 @@ struct Stat {
     }
     std::optional<double> rms() const { return n ? std::optional<double>(std::sqrt(sum2 / static_cast<double>(n))) : std::nullopt; }
     std::optional<double> peak() const { return n ? std::optional<double>(max) : std::nullopt; }
+    void merge(const Stat& o) {
+        sum2 += o.sum2;
+        max = std::max(max, o.max);
+        n += o.n;
+    }
 };
 
 struct Consistency {
@@ -157,6 +162,10 @@ public:
             }
         }
         finish_pending();
+        // After the last fix: settled unless the stream outlasts it by an outage's length.
+        if (!detected_.empty() && last_gps_t_ && t_compared_ && *t_compared_ - *last_gps_t_ < opt_.outage_min_s) {
+            detected_.back().settled.merge(settling_h_);
+        }
         std::size_t skipped = est.reader->skipped() + (truth ? truth->reader->skipped() : 0);
         if (errors_.writer) {
             errors_.writer->finish();
@@ -235,8 +244,12 @@ private:
         } else if (auto* g = std::get_if<rec::Gps>(&r)) {
             // gps in the estimate stream mark outages (gaps between fixes).
             if (last_gps_t_ && g->t_s - *last_gps_t_ >= opt_.outage_min_s && opt_.outages.empty()) {
+                // The errors since the last fix were inside this outage, not after the previous one.
                 detected_.push_back({*last_gps_t_, g->t_s, since_gps_h_, since_gps_v_, {}});
+            } else if (!detected_.empty()) {
+                detected_.back().settled.merge(settling_h_);
             }
+            settling_h_ = Stat{};
             last_gps_t_ = g->t_s;
             since_gps_h_ = Stat{};
             since_gps_v_ = Stat{};
@@ -296,6 +309,7 @@ private:
                            math::wrap_pi(e.lon_rad - t.lon_rad) * (R_E + t.h_m) * std::cos(t.lat_rad),
                            -(e.h_m - t.h_m));
         const double horiz = std::hypot(dp.x(), dp.y());
+        t_compared_ = e.t_s;
         horiz_.add(horiz);
         vert_.add(dp.z());
         pos3d_.add(dp.norm());
@@ -310,8 +324,9 @@ private:
             const double next_s = i + 1 < given_.size() ? given_[i + 1].start_s : 1e300;
             if (e.t_s >= o.end_s + opt_.settle_s && e.t_s < next_s) o.settled.add(horiz);
         }
-        // A detected outage is known at its end; its settled error runs until the next one is detected.
-        if (!detected_.empty() && e.t_s >= detected_.back().end_s + opt_.settle_s) detected_.back().settled.add(horiz);
+        // A detected outage is known at its end, and the next one only at its end too: the settled
+        // error since the last fix is held back until the next fix shows whether it was in a gap.
+        if (!detected_.empty() && e.t_s >= detected_.back().end_s + opt_.settle_s) settling_h_.add(horiz);
         rec::NavError ne;
         ne.t_s = e.t_s;
         ne.dn_m = dp.x();
@@ -507,10 +522,10 @@ private:
     Output errors_;
     bool mode_gps_ = false;
     std::string source_;
-    std::optional<double> t_first_, t_from_, t_to_, last_gps_t_;
+    std::optional<double> t_first_, t_from_, t_to_, last_gps_t_, t_compared_;
     std::optional<Sample> truth_prev_, truth_cur_, est_prev_, est_cur_;
     std::deque<Sample> pending_, queries_;
-    Stat horiz_, vert_, pos3d_, vel_, roll_, pitch_, yaw_, since_gps_h_, since_gps_v_;
+    Stat horiz_, vert_, pos3d_, vel_, roll_, pitch_, yaw_, since_gps_h_, since_gps_v_, settling_h_;
     Consistency pos_cons_, att_cons_;
     std::vector<OutageAcc> given_, detected_;
     std::size_t n_ = 0;

@@ -15,9 +15,15 @@ truth is interpolated; it is linear in time, so interpolation is exact) with
 gps records (1 Hz) are in est.jsonl except between 40 and 60 s: one detected outage 40..60 s.
 combined.jsonl holds both streams merged by time (truth first at equal times).
 Run in an empty directory: python3 gen_eval.py
+
+python3 gen_eval.py outages writes outages.jsonl instead: one stream of the same truth, gps at
+1 Hz with gaps 20..30 s and 50..60 s (two detected outages), and an estimate whose east error is
+0.2 m, rising linearly inside the gaps to 1 m (first) and 6 m (second) at their last epoch. With
+--settle-s 2: max horiz 1 / 6 m, settled 0.2 / 0.2 m (the second gap is not the first's settling).
 """
 import json
 import math
+import sys
 
 a = 6378137.0
 f = 1 / 298.257223563
@@ -38,6 +44,32 @@ def truth_at(t):
 def dumps(r):
     return json.dumps(r, separators=(",", ":"))
 
+
+def outages():
+    def east_err(t):
+        for t0, t1, peak in ((20.0, 30.0, 1.0), (50.0, 60.0, 6.0)):
+            if t0 < t < t1:
+                return 0.2 + (peak - 0.2) * (t - t0) / (t1 - 0.05 - t0)
+        return 0.2
+
+    with open("outages.jsonl", "w") as fo:
+        fo.write(dumps({"type": "header", "schema": "ohby/nav/1", "producer": "gen_eval 1", "time": "sim"}) + "\n")
+        for k in range(0, 1000):
+            t = round(k * 0.1, 3)
+            nav = {"type": "nav", "t_s": t, "lat_deg": 45.0, "h_m": h, "vn_mps": 0, "ve_mps": v, "vd_mps": 0,
+                   "roll_deg": 0, "pitch_deg": 0, "yaw_deg": 90}
+            fo.write(dumps(dict(nav, lon_deg=math.degrees(truth_at(t)), source="truth")) + "\n")
+            if k % 10 == 0 and not (20 < k / 10 < 30 or 50 < k / 10 < 60):
+                fo.write(dumps({"type": "gps", "t_s": t, "lat_deg": 45.0, "lon_deg": math.degrees(truth_at(t)),
+                                "h_m": h, "fix": "3d"}) + "\n")
+            te = round(t + 0.05, 3)
+            lon = truth_at(te) + east_err(te) / ((RE + h) * math.cos(lat))
+            fo.write(dumps(dict(nav, t_s=te, lon_deg=math.degrees(lon), source="kf")) + "\n")
+
+
+if sys.argv[1:] == ["outages"]:
+    outages()
+    sys.exit(0)
 
 with open("truth.jsonl", "w") as ft:
     ft.write(dumps({"type": "header", "schema": "ohby/nav/1", "producer": "gen_eval 1", "time": "sim"}) + "\n")
