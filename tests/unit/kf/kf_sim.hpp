@@ -132,6 +132,8 @@ inline Data simulate(const sim::Motion& m, double rate_hz, const SensorModel& sm
 struct Score {
     double horiz_rms_m = 0, horiz_max_m = 0;
     std::vector<double> outage_max_m;  // per outage, max horizontal error inside it
+    std::vector<double> outage_end_std_m;  // per outage, the filter's horizontal std per axis at its last epoch
+    double expected_horiz_rms_m = 0;  // what the filter's own stds predict: sqrt(mean(std_n^2 + std_e^2))
     std::vector<double> after_outage_m;  // per outage, max horizontal error 10 s to 20 s after its end
     std::vector<std::string> outage_notes;  // per outage: errors and stds at its start and end
     double yaw_rms_after100_deg = 0;
@@ -174,12 +176,13 @@ inline Score run(const Data& d, RunSpec spec) {
     Score sc;
     std::size_t g = 0;
     double next_eval = s0.t_s;
-    double sum_h2 = 0, sum_y2 = 0;
+    double sum_h2 = 0, sum_y2 = 0, sum_p2 = 0;
     std::size_t n_h = 0, n_y = 0, pos_in = 0, pos_n = 0, att_in = 0, att_n = 0;
     std::vector<double> eval_t;
     std::vector<Eigen::Vector3d> eval_err;
     std::vector<std::size_t> eval_k;
     sc.outage_max_m.assign(spec.outages.size(), 0.0);
+    sc.outage_end_std_m.assign(spec.outages.size(), 0.0);
     sc.after_outage_m.assign(spec.outages.size(), 0.0);
     for (std::size_t k = 0; k < d.imu.size(); ++k) {
         filter->predict(d.imu[k]);
@@ -203,11 +206,15 @@ inline Score run(const Data& d, RunSpec spec) {
             const Eigen::Vector3d dp = ned_error(so.nav.llh, tr.llh);
             if (!dp.allFinite() || !so.nav.v_eb_n.allFinite()) sc.finite = false;
             sum_h2 += dp.head<2>().squaredNorm();
+            sum_p2 += so.pos_std_n.head<2>().squaredNorm();
             ++n_h;
             sc.horiz_max_m = std::max(sc.horiz_max_m, dp.head<2>().norm());
             for (std::size_t o = 0; o < spec.outages.size(); ++o) {
                 if (t >= spec.outages[o].first && t < spec.outages[o].second + 1.0) {
                     sc.outage_max_m[o] = std::max(sc.outage_max_m[o], dp.head<2>().norm());
+                }
+                if (t >= spec.outages[o].first && t < spec.outages[o].second) {
+                    sc.outage_end_std_m[o] = std::sqrt(so.pos_std_n.head<2>().squaredNorm() / 2.0);
                 }
                 if (t >= spec.outages[o].second + 10.0 && t < spec.outages[o].second + 20.0) {
                     sc.after_outage_m[o] = std::max(sc.after_outage_m[o], dp.head<2>().norm());
@@ -255,6 +262,7 @@ inline Score run(const Data& d, RunSpec spec) {
     sc.bg_err_end_dph = (so.imu.bg_b - tr.bg_b) * core::radps2dph(1.0);
     sc.ba_err_end_mg = (so.imu.ba_b - tr.ba_b) / core::mg2mps2(1.0);
     sc.horiz_rms_m = std::sqrt(sum_h2 / std::max<std::size_t>(n_h, 1));
+    sc.expected_horiz_rms_m = std::sqrt(sum_p2 / std::max<std::size_t>(n_h, 1));
     sc.yaw_rms_after100_deg = core::rad2deg(std::sqrt(sum_y2 / std::max<std::size_t>(n_y, 1)));
     sc.pos_within3 = double(pos_in) / std::max<std::size_t>(pos_n, 1);
     sc.att_within3 = double(att_in) / std::max<std::size_t>(att_n, 1);
