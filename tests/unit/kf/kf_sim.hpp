@@ -139,6 +139,7 @@ struct Score {
     double yaw_rms_after100_deg = 0;
     std::vector<std::array<double, 3>> yaw_err;  // per evaluation epoch: t [s], yaw error and its std [deg]
     Eigen::Vector3d bg_err_end_dph = Eigen::Vector3d::Zero();  // estimated - true at the end [deg/h]
+    Eigen::Vector3d bg_std_end_dph = Eigen::Vector3d::Zero();  // the filter's std of it [deg/h]
     Eigen::Vector3d ba_err_end_mg = Eigen::Vector3d::Zero();
     double pos_within3 = 0, att_within3 = 0;  // share of axis-epochs within 3 sigma
     double max_jump_m = 0;  // largest position change at an update, relative to the motion between epochs
@@ -260,6 +261,7 @@ inline Score run(const Data& d, RunSpec spec) {
     const kf::Solution so = filter->solution();
     const Truth& tr = d.truth.back();
     sc.bg_err_end_dph = (so.imu.bg_b - tr.bg_b) * core::radps2dph(1.0);
+    sc.bg_std_end_dph = so.bg_std_b * core::radps2dph(1.0);
     sc.ba_err_end_mg = (so.imu.ba_b - tr.ba_b) / core::mg2mps2(1.0);
     sc.horiz_rms_m = std::sqrt(sum_h2 / std::max<std::size_t>(n_h, 1));
     sc.expected_horiz_rms_m = std::sqrt(sum_p2 / std::max<std::size_t>(n_h, 1));
