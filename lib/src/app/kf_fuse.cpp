@@ -771,15 +771,16 @@ std::string kf_fuse_presets_help() {
         "Noise presets (--preset; the grades are nav-sim's --imu-grade of the same name; then --config, then\n"
         "the noise options override single values). GM: Gauss-Markov bias std with its correlation time;\n"
         "turn-on: initial bias std; SF: scale-factor std (21 states); level, yaw: initial attitude std.\n"
-        "  {:<10} {:>7} {:>8} {:>8} {:>7} {:>6} {:>8} {:>7} {:>7} {:>6} {:>6}\n"
-        "  {:<10} {:>7} {:>8} {:>8} {:>7} {:>6} {:>8} {:>7} {:>7} {:>6} {:>6}\n",
-        "preset", "ARW", "VRW", "gyro GM", "acc GM", "tau", "turn-on", "turn-on", "SF", "level", "yaw",
-        "", "deg/rth", "m/s/rth", "deg/h", "mg", "s", "deg/h", "mg", "ppm", "deg", "deg");
+        "  {:<10} {:>7} {:>8} {:>8} {:>6} {:>7} {:>6} {:>8} {:>7} {:>7} {:>6} {:>6}\n"
+        "  {:<10} {:>7} {:>8} {:>8} {:>6} {:>7} {:>6} {:>8} {:>7} {:>7} {:>6} {:>6}\n",
+        "preset", "ARW", "VRW", "gyro GM", "tau", "acc GM", "tau", "turn-on", "turn-on", "SF", "level", "yaw",
+        "", "deg/rth", "m/s/rth", "deg/h", "s", "mg", "s", "deg/h", "mg", "ppm", "deg", "deg");
     for (const std::string& name : kf::noise_presets()) {
         const kf::Noise n = kf::noise_preset(name);
-        s += fmt::format("  {:<10} {:>7.4g} {:>8.4g} {:>8.4g} {:>7.3g} {:>6.4g} {:>8.4g} {:>7.3g} {:>7.4g} {:>6.3g} {:>6.3g}\n",
+        s += fmt::format("  {:<10} {:>7.4g} {:>8.4g} {:>8.4g} {:>6.4g} {:>7.3g} {:>6.4g} {:>8.4g} {:>7.3g} {:>7.4g} {:>6.3g} {:>6.3g}\n",
                          name, n.gyro_arw_radpss / core::dpsh2radpss(1.0), n.accel_vrw_mpsss / core::mpssh2mpsss(1.0),
-                         core::radps2dph(n.gyro_bias_std_radps), core::mps22mg(n.accel_bias_std_mps2), n.gyro_bias_corr_s,
+                         core::radps2dph(n.gyro_bias_std_radps), n.gyro_bias_corr_s, core::mps22mg(n.accel_bias_std_mps2),
+                         n.accel_bias_corr_s,
                          core::radps2dph(n.init_gyro_bias_std_radps), core::mps22mg(n.init_accel_bias_std_mps2),
                          n.init_gyro_scale_std * 1e6, rad2deg(n.init_level_std_rad), rad2deg(n.init_yaw_std_rad));
     }

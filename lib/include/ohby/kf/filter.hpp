@@ -53,7 +53,7 @@ struct Noise {
     double gyro_arw_radpss = core::dpsh2radpss(0.25);       ///< angle random walk [rad/sqrt(s)]
     double accel_vrw_mpsss = core::mpssh2mpsss(0.03);           ///< velocity random walk [m/s/sqrt(s)]
     double gyro_bias_std_radps = core::dph2radps(3.5);    ///< Gauss-Markov steady-state std [rad/s]
-    double gyro_bias_corr_s = 3600.0;               ///< [s]
+    double gyro_bias_corr_s = 1000.0;               ///< [s] (the issue-5 flight's: nav-sim --gyro-corr-time-s 1000)
     double accel_bias_std_mps2 = core::mg2mps2(0.1);  ///< [m/s^2]
     double accel_bias_corr_s = 3600.0;              ///< [s]
     double gyro_scale_std = 1e-4;                   ///< [-]
@@ -77,7 +77,7 @@ struct Noise {
 };
 
 /// The noise presets. "default" is Noise{} as declared above (the IMU of the issue-5 flight: ARW
-/// 0.25 deg/sqrt(h), Gauss-Markov gyro bias 3.5 deg/h, 30 deg/h and 3 mg turn-on bias std).
+/// 0.25 deg/sqrt(h), Gauss-Markov gyro bias 3.5 deg/h over 1000 s, 30 deg/h and 3 mg turn-on bias std).
 /// "perfect", "consumer", "industrial", "tactical", "navigation" match nav-sim's --imu-grade of
 /// the same name (docs/nav-sim.md, IMU GRADES): its ARW, VRW, bias instability and correlation
 /// time, a turn-on bias std of sqrt(bias std^2 + instability^2), its scale-factor std, and initial
