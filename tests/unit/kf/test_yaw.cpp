@@ -20,7 +20,7 @@ TEST_CASE("yaw error on the issue-5 flight by time window and filter variant", "
     };
     const std::vector<Variant> variants{
         {"default", [](kftest::RunSpec&) {}},
-        {"gyro GM tau 1000 s (the simulation's)", [](kftest::RunSpec& s) { s.noise.gyro_bias_corr_s = 1000.0; }},
+        {"gyro GM tau 3600 s (the simulation's is 1000 s)", [](kftest::RunSpec& s) { s.noise.gyro_bias_corr_s = 3600.0; }},
         {"covariance every sample", [](kftest::RunSpec& s) { s.options.propagate_every = 1; }},
         {"no GPS velocity", [](kftest::RunSpec& s) { s.no_gps_vel = true; }},
     };
