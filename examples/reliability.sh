@@ -37,19 +37,21 @@ profile() {
 EOF
 }
 
-# nav-sim | ins-run | kf-fuse > /dev/null, each stage under GNU time; prints one table row.
+# nav-sim | ins-run | kf-fuse [KF_OPTION...] > file, each stage under GNU time; prints one table row.
 pipeline() {
   local records=$1 tag=$2
+  shift 2
+  local kf_opts=("$@")
   profile "$records" >"$work/p-$tag.jsonl"
   /usr/bin/time -v -o "$work/t-sim-$tag" nav-sim -i "$work/p-$tag.jsonl" --truth-rate-hz 0 --gps-rate-hz 5 -q \
     | /usr/bin/time -v -o "$work/t-ins-$tag" ins-run --align-s 5 --yaw-deg 30 --rate-hz 1 -q \
     | tee >(grep -c '"type":"imu"' >"$work/n-$tag") \
-    | /usr/bin/time -v -o "$work/t-kf-$tag" kf-fuse --rate-hz 1 -q >"$work/kf-$tag.jsonl"
+    | /usr/bin/time -v -o "$work/t-kf-$tag" kf-fuse --rate-hz 1 -q "${kf_opts[@]}" >"$work/kf-$tag.jsonl"
   local st=("${PIPESTATUS[@]}")
   sleep 0.2
   local kf_nav
   kf_nav=$(grep -c '"type":"nav"' "$work/kf-$tag.jsonl")
-  echo "| nav-sim \\| ins-run \\| kf-fuse | $(cat "$work/n-$tag") imu records | status ${st[0]} ${st[1]} ${st[3]} | $(rss_mib "$work/t-sim-$tag") | $(rss_mib "$work/t-ins-$tag") | $(rss_mib "$work/t-kf-$tag") | $kf_nav kf nav records | $(wall_s "$work/t-kf-$tag") s |"
+  echo "| nav-sim \\| ins-run \\| kf-fuse${kf_opts[*]:+ ${kf_opts[*]}} | $(cat "$work/n-$tag") imu records | status ${st[0]} ${st[1]} ${st[3]} | $(rss_mib "$work/t-sim-$tag") | $(rss_mib "$work/t-ins-$tag") | $(rss_mib "$work/t-kf-$tag") | $kf_nav kf nav records | $(wall_s "$work/t-kf-$tag") s |"
   rm -f "$work/kf-$tag.jsonl"
 }
 
@@ -60,6 +62,8 @@ load() {
   echo "|---|---|---|---|---|---|---|---|"
   pipeline "${SMALL_RECORDS:-1000000}" small
   pipeline "${LOAD_RECORDS:-10000000}" large
+  # The smoother keeps its covariances: a 1-hour 200 Hz log (issue 5: must fit in 1 GiB).
+  pipeline 720000 hour --smooth --drop-imu
   echo
   # elos-plan --jobs 2 over 1,000 missions: the example hall mission moved by a different offset
   # each time, so every mission is planned on its own grid.

@@ -37,6 +37,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <string>
 
 #include <Eigen/Cholesky>
@@ -651,7 +652,9 @@ private:
     bool rate_noise_ = false;  // any (Noise::gyro_misalign_std_rad, gyro_scale_noise_std)
     Counts counts_;
     int rejects_in_row_ = 0;
-    std::vector<Epoch> epochs_;
+    // A deque, not a vector: growing a vector copies it, and the copy briefly doubles the largest
+    // allocation (a 1-hour 200 Hz log: 804 MB peak with a vector).
+    std::deque<Epoch> epochs_;
 };
 
 }  // namespace
