@@ -17,7 +17,9 @@
 #include "ohby/app/streams.hpp"
 #include "ohby/core/error.hpp"
 #include "ohby/core/units.hpp"
+#include "ohby/geo/longitude.hpp"
 #include "ohby/geo/wgs84.hpp"
+#include "ohby/mission/mission.hpp"
 #include "ohby/plan/bench.hpp"
 #include "ohby/plan/env.hpp"
 #include "ohby/plan/geojson.hpp"
@@ -92,13 +94,13 @@ Shape shape_of(const rec::Nofly& z, const std::string& where) {
         std::vector<plan::GeoPoint> ring;
         for (const auto& v : z.polygon) ring.push_back({v.lat_rad, v.lon_rad});
         s.polygons.push_back(std::move(ring));
-    } else if (z.lat_min_rad && z.lat_max_rad && z.lon_min_rad && z.lon_max_rad) {
-        if (!(*z.lat_min_rad < *z.lat_max_rad) || !(*z.lon_min_rad < *z.lon_max_rad))
-            throw core::DataError(s.where, "box with min >= max");
-        s.polygons.push_back({{*z.lat_min_rad, *z.lon_min_rad},
-                              {*z.lat_min_rad, *z.lon_max_rad},
-                              {*z.lat_max_rad, *z.lon_max_rad},
-                              {*z.lat_max_rad, *z.lon_min_rad}});
+    } else if (const auto box = mission::nofly_box(z)) {
+        // lon_min is the west bound: lon_min > lon_max is a box across 180 deg (geo/longitude.hpp).
+        if (!(box->lat_min_rad < box->lat_max_rad) || !(box->lon.width_rad() > 0.0))
+            throw core::DataError(s.where, "box with lat_min >= lat_max or lon_min == lon_max");
+        std::vector<plan::GeoPoint> ring;
+        for (const auto& v : mission::box_corners(*box)) ring.push_back({v.lat_rad, v.lon_rad});
+        s.polygons.push_back(std::move(ring));
     } else {
         throw core::DataError(s.where, "neither polygon_deg nor a complete lat/lon min/max box");
     }
@@ -170,14 +172,16 @@ private:
             s.lon_min_rad = *m.mission->lon_min_rad;
             s.lon_max_rad = *m.mission->lon_max_rad;
         } else {
-            // No envelope: the way-points' bounding box grown by margin_m.
-            double lat0 = 1e9, lat1 = -1e9, lon0 = 1e9, lon1 = -1e9;
+            // No envelope: the way-points' bounding box grown by margin_m (its longitudes through
+            // geo::LonExtent, so way-points either side of 180 deg give a narrow box across it).
+            double lat0 = 1e9, lat1 = -1e9;
+            geo::LonExtent lons;
             for (const auto* w : wps) {
                 lat0 = std::min(lat0, w->lat_rad);
                 lat1 = std::max(lat1, w->lat_rad);
-                lon0 = std::min(lon0, w->lon_rad);
-                lon1 = std::max(lon1, w->lon_rad);
+                lons.add(w->lon_rad);
             }
+            const double lon0 = lons.interval().west_rad(), lon1 = lons.interval().east_rad();
             const double lat_c = 0.5 * (lat0 + lat1);
             const double dlat = opt_.margin_m / geo::meridian_radius_m(lat_c);
             const double dlon = opt_.margin_m / (geo::transverse_radius_m(lat_c) * std::max(std::cos(lat_c), 1e-6));

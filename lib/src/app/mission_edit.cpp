@@ -224,9 +224,11 @@ rec::Nofly nofly_of(const mission::Document& d, const AreaArgs& a) {
     if (!a.box_deg.empty()) {
         if (!z.polygon.empty()) throw core::UsageError("nofly add: give a polygon or --box-deg, not both");
         if (a.box_deg.size() != 4) throw core::UsageError("nofly add: --box-deg takes LAT_MIN LON_MIN LAT_MAX LON_MAX");
-        if (a.box_deg[0] >= a.box_deg[2] || a.box_deg[1] >= a.box_deg[3]) {
-            throw core::UsageError("nofly add: --box-deg: the minimum must be below the maximum");
+        // LON_MIN is the west bound, LON_MAX the east one: LON_MIN > LON_MAX is a box across 180 deg.
+        if (a.box_deg[0] >= a.box_deg[2]) {
+            throw core::UsageError("nofly add: --box-deg: the minimum latitude must be below the maximum");
         }
+        if (a.box_deg[1] == a.box_deg[3]) throw core::UsageError("nofly add: --box-deg: the box has no width in longitude");
         z.lat_min_rad = deg_to_rad(a.box_deg[0]);
         z.lon_min_rad = deg_to_rad(a.box_deg[1]);
         z.lat_max_rad = deg_to_rad(a.box_deg[2]);

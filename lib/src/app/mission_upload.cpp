@@ -11,6 +11,7 @@
 #include "ohby/app/streams.hpp"
 #include "ohby/core/error.hpp"
 #include "ohby/core/units.hpp"
+#include "ohby/geo/longitude.hpp"
 #include "ohby/link/connection.hpp"
 #include "ohby/link/mission_client.hpp"
 #include "ohby/link/signing.hpp"
@@ -30,6 +31,8 @@ using std::chrono::milliseconds;
 namespace {
 
 std::int32_t e7(double rad) { return static_cast<std::int32_t>(std::lround(rad2deg(rad) * 1e7)); }
+/// A longitude as MAVLink's 1e-7 deg integer, in [-180, 180] deg (a bound written past 180 wraps).
+std::int32_t lon_e7(double lon_rad) { return e7(geo::wrap_lon_rad(lon_rad)); }
 double from_e7(std::int32_t v) { return deg2rad(v / 1e7); }
 
 /// A MISSION_ITEM_INT from the mission library's item (degrees to 1e-7 deg integers).
@@ -54,12 +57,8 @@ MissionItemInt vertex(MavCmd cmd, std::size_t n, double lat_rad, double lon_rad)
     it.frame = MavFrame::global;
     it.param1 = static_cast<float>(n);
     it.x = e7(lat_rad);
-    it.y = e7(lon_rad);
+    it.y = lon_e7(lon_rad);
     return it;
-}
-
-std::vector<rec::LatLon> box(double lat_min, double lat_max, double lon_min, double lon_max) {
-    return {{lat_min, lon_min}, {lat_min, lon_max}, {lat_max, lon_max}, {lat_max, lon_min}};
 }
 
 MissionPlan read_plan(const std::string& path, const cli::Common& common, core::Reporter& report,
@@ -391,19 +390,17 @@ std::vector<MissionItemInt> fence_items(const MissionPlan& plan) {
     auto polygon = [&](MavCmd cmd, const std::vector<rec::LatLon>& v) {
         for (const auto& p : v) items.push_back(vertex(cmd, v.size(), p.lat_rad, p.lon_rad));
     };
-    if (plan.mission && plan.mission->lat_min_rad && plan.mission->lat_max_rad && plan.mission->lon_min_rad &&
-        plan.mission->lon_max_rad) {
-        const auto& m = *plan.mission;
-        polygon(MavCmd::nav_fence_polygon_vertex_inclusion,
-                box(*m.lat_min_rad, *m.lat_max_rad, *m.lon_min_rad, *m.lon_max_rad));
+    // The envelope and no-fly boxes as 4-vertex polygons (lon_min > lon_max: across 180 deg,
+    // corners in [-180, 180]); the vehicle measures them in its local plane.
+    if (const auto env = plan.mission ? mission::envelope_box(*plan.mission) : std::nullopt) {
+        polygon(MavCmd::nav_fence_polygon_vertex_inclusion, mission::box_corners(*env));
     }
     for (const auto& z : plan.nofly) {
         if (!z.strict.value_or(true)) continue;
         if (z.polygon.size() >= 3) {
             polygon(MavCmd::nav_fence_polygon_vertex_exclusion, z.polygon);
-        } else if (z.lat_min_rad && z.lat_max_rad && z.lon_min_rad && z.lon_max_rad) {
-            polygon(MavCmd::nav_fence_polygon_vertex_exclusion,
-                    box(*z.lat_min_rad, *z.lat_max_rad, *z.lon_min_rad, *z.lon_max_rad));
+        } else if (const auto b = mission::nofly_box(z)) {
+            polygon(MavCmd::nav_fence_polygon_vertex_exclusion, mission::box_corners(*b));
         }
     }
     return items;

@@ -19,6 +19,7 @@
 #include "ohby/io/records.hpp"
 #include "ohby/core/error.hpp"
 #include "ohby/core/units.hpp"
+#include "ohby/geo/longitude.hpp"
 #include "ohby/geo/wgs84.hpp"
 #include "ohby/link/connection.hpp"
 #include "ohby/link/signing.hpp"
@@ -370,11 +371,12 @@ private:
     }
 
     // Flat-earth offsets from the current position to a target: valid for legs of a few km
-    // (Groves (2013) eqs. 2.111, 2.112 with constant radii over the leg).
+    // (Groves (2013) eqs. 2.111, 2.112 with constant radii over the leg); the longitude difference
+    // the short way round, so a leg across 180 deg is as long as it is.
     Eigen::Vector3d offset_to(double lat, double lon, double alt) const {
         const double h = opt_.home_alt_m + alt_;
         const double dn = (lat - lat_) * (geo::meridian_radius_m(lat_) + h);
-        const double de = (lon - lon_) * (geo::transverse_radius_m(lat_) + h) * std::cos(lat_);
+        const double de = geo::lon_diff_rad(lon, lon_) * (geo::transverse_radius_m(lat_) + h) * std::cos(lat_);
         return {dn, de, -(alt - alt_)};
     }
 
@@ -401,7 +403,7 @@ private:
         const Eigen::Vector3d u = d / dist;
         const double h = opt_.home_alt_m + alt_;
         lat_ += u.x() * step / (geo::meridian_radius_m(lat_) + h);
-        lon_ += u.y() * step / ((geo::transverse_radius_m(lat_) + h) * std::cos(lat_));
+        lon_ = geo::wrap_lon_rad(lon_ + u.y() * step / ((geo::transverse_radius_m(lat_) + h) * std::cos(lat_)));
         alt_ -= u.z() * step;
         v_n_ = u * speed_mps_;
         return false;
@@ -568,8 +570,11 @@ private:
         plan::EnvSpec spec;
         spec.lat_min_rad = std::min(lat_, lat) - dlat;
         spec.lat_max_rad = std::max(lat_, lat) + dlat;
-        spec.lon_min_rad = std::min(lon_, lon) - dlon;
-        spec.lon_max_rad = std::max(lon_, lon) + dlon;
+        // West bound eastward (geo/longitude.hpp): the target unwrapped near the vehicle, so a
+        // leg across 180 deg gets a narrow box across it (lon_max may exceed pi).
+        const double lon_t = geo::unwrap_lon_rad(lon, lon_);
+        spec.lon_min_rad = std::min(lon_, lon_t) - dlon;
+        spec.lon_max_rad = std::max(lon_, lon_t) + dlon;
         spec.cell_m = opt_.cell_m;
         if (opt_.replan_3d) {  // over or around: layers from the ground to --max-alt-m
             spec.dims = 3;

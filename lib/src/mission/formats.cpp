@@ -13,6 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include "ohby/core/error.hpp"
+#include "ohby/core/units.hpp"
+#include "ohby/geo/longitude.hpp"
 #include "ohby/rec/fields.hpp"
 #include "ohby/rec/number.hpp"
 
@@ -339,7 +341,13 @@ Imported read_thesis(std::string_view text, const std::string& src, const Import
             }
             const double ulat = number(f[0], where, "upper latitude"), ulon = number(f[1], where, "upper longitude");
             const double llat = number(f[2], where, "lower latitude"), llon = number(f[3], where, "lower longitude");
-            if (ulat < llat || ulon < llon) throw core::DataError(where, "envelope: upper corner below the lower one");
+            // The upper (east) longitude below the lower (west) one is an envelope across 180 deg
+            // (geo/longitude.hpp); one wider than 180 deg is refused, likely swapped corners.
+            if (ulat < llat) throw core::DataError(where, "envelope: upper latitude below the lower one");
+            if (geo::LonInterval::from_bounds(deg2rad(llon), deg2rad(ulon)).width_rad() > core::pi) {
+                throw core::DataError(where, "envelope: from lower longitude " + f[3] + " east to upper longitude " + f[1] +
+                                                 " spans more than 180 deg (corners swapped?)");
+            }
             m.lat_max_rad = deg2rad(ulat);
             m.lon_max_rad = deg2rad(ulon);
             m.lat_min_rad = deg2rad(llat);
@@ -513,38 +521,33 @@ json latlon_json(const std::vector<rec::LatLon>& v) {
     return a;
 }
 
-/// Sets the mission envelope to the bounding box of `poly`; true when the polygon is that box.
+/// Sets the mission envelope to the bounding box of `poly` (and of the envelope already set);
+/// true when the polygon is that box. Longitudes through geo::LonExtent, so a polygon across
+/// 180 deg gives an envelope with lon_min > lon_max, not one round the Earth.
 bool envelope_from(rec::Mission& m, const std::vector<rec::LatLon>& poly) {
-    double a = 1e9, b = -1e9, c = 1e9, e = -1e9;
+    double a = 1e9, b = -1e9;
+    geo::LonExtent lon;
     for (const auto& p : poly) {
         a = std::min(a, p.lat_rad);
         b = std::max(b, p.lat_rad);
-        c = std::min(c, p.lon_rad);
-        e = std::max(e, p.lon_rad);
+        lon.add(p.lon_rad);
     }
-    if (m.lat_min_rad) {
-        a = std::min(a, *m.lat_min_rad);
-        b = std::max(b, *m.lat_max_rad);
-        c = std::min(c, *m.lon_min_rad);
-        e = std::max(e, *m.lon_max_rad);
+    if (const auto old = envelope_box(m)) {
+        a = std::min(a, old->lat_min_rad);
+        b = std::max(b, old->lat_max_rad);
+        lon.add(old->lon);
     }
-    m.lat_min_rad = a;
-    m.lat_max_rad = b;
-    m.lon_min_rad = c;
-    m.lon_max_rad = e;
+    set_envelope_box(m, {a, b, lon.interval()});
+    const double c = *m.lon_min_rad, e = *m.lon_max_rad;
     if (poly.size() != 4) return false;
     for (const auto& p : poly) {
-        if ((p.lat_rad != a && p.lat_rad != b) || (p.lon_rad != c && p.lon_rad != e)) return false;
+        const double lo = geo::wrap_lon_rad(p.lon_rad);
+        if ((p.lat_rad != a && p.lat_rad != b) || (lo != c && lo != e)) return false;
     }
     return true;
 }
 
-std::vector<rec::LatLon> envelope_polygon(const rec::Mission& m) {
-    return {{*m.lat_min_rad, *m.lon_min_rad},
-            {*m.lat_min_rad, *m.lon_max_rad},
-            {*m.lat_max_rad, *m.lon_max_rad},
-            {*m.lat_max_rad, *m.lon_min_rad}};
-}
+std::vector<rec::LatLon> envelope_polygon(const rec::Mission& m) { return box_corners(*envelope_box(m)); }
 
 bool has_envelope(const Document& d) {
     return d.mission && d.mission->lat_min_rad && d.mission->lat_max_rad && d.mission->lon_min_rad && d.mission->lon_max_rad;
@@ -564,16 +567,7 @@ void opt_from(const json& j, const char* key, std::optional<T>& v, const std::st
     }
 }
 
-std::vector<rec::LatLon> nofly_polygon(const rec::Nofly& z) {
-    if (!z.polygon.empty()) return z.polygon;
-    if (z.lat_min_rad && z.lat_max_rad && z.lon_min_rad && z.lon_max_rad) {
-        return {{*z.lat_min_rad, *z.lon_min_rad},
-                {*z.lat_min_rad, *z.lon_max_rad},
-                {*z.lat_max_rad, *z.lon_max_rad},
-                {*z.lat_max_rad, *z.lon_min_rad}};
-    }
-    return {};
-}
+std::vector<rec::LatLon> nofly_polygon(const rec::Nofly& z) { return nofly_outline(z); }
 
 std::string nofly_label(const rec::Nofly& z, std::size_t i) {
     return z.id ? "nofly \"" + *z.id + "\"" : "nofly " + std::to_string(i);

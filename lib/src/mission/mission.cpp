@@ -89,17 +89,6 @@ std::string nofly_name(const rec::Nofly& z, std::size_t i) {
     return z.id ? "nofly \"" + *z.id + "\"" : "nofly " + std::to_string(i);
 }
 
-std::vector<rec::LatLon> nofly_vertices(const rec::Nofly& z) {
-    if (!z.polygon.empty()) return z.polygon;
-    if (z.lat_min_rad && z.lat_max_rad && z.lon_min_rad && z.lon_max_rad) {
-        return {{*z.lat_min_rad, *z.lon_min_rad},
-                {*z.lat_min_rad, *z.lon_max_rad},
-                {*z.lat_max_rad, *z.lon_max_rad},
-                {*z.lat_max_rad, *z.lon_min_rad}};
-    }
-    return {};
-}
-
 void check_index(const Document& d, std::size_t n, const char* what) {
     if (n >= d.waypoints.size()) {
         throw core::UsageError(std::string(what) + ": no way-point " + std::to_string(n) + " (the mission has " +
@@ -118,6 +107,34 @@ void set_envelope(rec::Mission& m, double lat_rad, double lon_rad, double north_
     m.lat_min_rad = f.ned_to_llh({-north_m / 2, 0, 0}).lat_rad;
     m.lon_max_rad = f.ned_to_llh({0, east_m / 2, 0}).lon_rad;
     m.lon_min_rad = f.ned_to_llh({0, -east_m / 2, 0}).lon_rad;
+}
+
+std::optional<geo::LatLonBox> envelope_box(const rec::Mission& m) {
+    if (!m.lat_min_rad || !m.lat_max_rad || !m.lon_min_rad || !m.lon_max_rad) return std::nullopt;
+    return geo::LatLonBox{*m.lat_min_rad, *m.lat_max_rad, geo::LonInterval::from_bounds(*m.lon_min_rad, *m.lon_max_rad)};
+}
+
+void set_envelope_box(rec::Mission& m, const geo::LatLonBox& b) {
+    m.lat_min_rad = b.lat_min_rad;
+    m.lat_max_rad = b.lat_max_rad;
+    m.lon_min_rad = b.lon.west_wrapped_rad();
+    m.lon_max_rad = b.lon.east_wrapped_rad();
+}
+
+std::optional<geo::LatLonBox> nofly_box(const rec::Nofly& z) {
+    if (!z.lat_min_rad || !z.lat_max_rad || !z.lon_min_rad || !z.lon_max_rad) return std::nullopt;
+    return geo::LatLonBox{*z.lat_min_rad, *z.lat_max_rad, geo::LonInterval::from_bounds(*z.lon_min_rad, *z.lon_max_rad)};
+}
+
+std::vector<rec::LatLon> box_corners(const geo::LatLonBox& b) {
+    const double w = b.lon.west_wrapped_rad(), e = b.lon.east_wrapped_rad();
+    return {{b.lat_min_rad, w}, {b.lat_min_rad, e}, {b.lat_max_rad, e}, {b.lat_max_rad, w}};
+}
+
+std::vector<rec::LatLon> nofly_outline(const rec::Nofly& z) {
+    if (!z.polygon.empty()) return z.polygon;
+    if (const auto b = nofly_box(z)) return box_corners(*b);
+    return {};
 }
 
 Document make_new(const std::string& name, rec::Waypoint home, double north_m, double east_m) {
@@ -212,8 +229,9 @@ void translate(Document& d, double north_m, double east_m) {
     const double dlon = east_m / (geo::transverse_radius_m(lat_e) * std::cos(lat_e));
     *m.lat_min_rad += dlat;
     *m.lat_max_rad += dlat;
-    *m.lon_min_rad += dlon;
-    *m.lon_max_rad += dlon;
+    // Longitudes stay in (-180, 180]: an envelope moved across 180 deg gets lon_min > lon_max.
+    *m.lon_min_rad = geo::wrap_lon_rad(*m.lon_min_rad + dlon);
+    *m.lon_max_rad = geo::wrap_lon_rad(*m.lon_max_rad + dlon);
 }
 
 template <class T>
@@ -265,12 +283,12 @@ Validation validate(const Document& d, const ValidateOptions& o) {
     }
 
     // Envelope containment (thesis 5.1: every object lies in the flight envelope).
+    // The envelope may cross 180 deg (lon_min > lon_max): containment through geo::LonInterval.
     std::optional<rec::Mission> m = d.mission;
-    const bool env = m && m->lat_min_rad && m->lat_max_rad && m->lon_min_rad && m->lon_max_rad;
+    const std::optional<geo::LatLonBox> box = m ? envelope_box(*m) : std::nullopt;
+    const bool env = box.has_value();
     if (m && !env) find("mission", "no flight envelope (lat_min_deg, lat_max_deg, lon_min_deg, lon_max_deg)");
-    auto in_env = [&](double lat, double lon) {
-        return lat >= *m->lat_min_rad && lat <= *m->lat_max_rad && lon >= *m->lon_min_rad && lon <= *m->lon_max_rad;
-    };
+    auto in_env = [&](double lat, double lon) { return box->contains(lat, lon); };
     auto ll = [](double lat, double lon) { return num(core::rad2deg(lat)) + ", " + num(core::rad2deg(lon)); };
     if (env) {
         for (std::size_t i = 0; i < d.waypoints.size(); ++i) {
@@ -289,7 +307,7 @@ Validation validate(const Document& d, const ValidateOptions& o) {
         }
         for (std::size_t i = 0; i < d.noflies.size(); ++i) {
             bool out = false;
-            for (const auto& p : nofly_vertices(d.noflies[i])) out = out || !in_env(p.lat_rad, p.lon_rad);
+            for (const auto& p : nofly_outline(d.noflies[i])) out = out || !in_env(p.lat_rad, p.lon_rad);
             if (out) find(nofly_name(d.noflies[i], i), "outside the flight envelope");
         }
     }
@@ -321,7 +339,7 @@ Validation validate(const Document& d, const ValidateOptions& o) {
         const auto& z = d.noflies[i];
         if (z.strict && !*z.strict) continue;
         Block b{nofly_name(z, i), {}, z.bottom_m, z.top_m};
-        for (const auto& p : nofly_vertices(z)) b.region.poly.push_back(ne(f, p.lat_rad, p.lon_rad));
+        for (const auto& p : nofly_outline(z)) b.region.poly.push_back(ne(f, p.lat_rad, p.lon_rad));
         if (b.region.poly.size() < 3) {
             find(b.name, "neither a polygon of 3 or more vertices nor a box");
             continue;
@@ -390,10 +408,11 @@ std::vector<rec::Waypoint> lawnmower(const std::vector<rec::LatLon>& area, doubl
                                      double alt_m) {
     if (area.size() < 3) throw core::UsageError("search area: need at least 3 vertices, got " + std::to_string(area.size()));
     if (!(spacing_m > 0)) throw core::UsageError("search area: spacing must be positive, got " + num(spacing_m));
+    // Centre of the vertices, their longitudes unwrapped near the first (an area across 180 deg).
     geo::Llh c{0, 0, 0};
     for (const auto& p : area) {
         c.lat_rad += p.lat_rad / static_cast<double>(area.size());
-        c.lon_rad += p.lon_rad / static_cast<double>(area.size());
+        c.lon_rad += geo::unwrap_lon_rad(p.lon_rad, area.front().lon_rad) / static_cast<double>(area.size());
     }
     const geo::LocalNed f(c);
     // Track frame: u along the heading, v across it (to the right).

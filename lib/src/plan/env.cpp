@@ -7,6 +7,7 @@
 
 #include "ohby/core/error.hpp"
 #include "ohby/core/units.hpp"
+#include "ohby/geo/longitude.hpp"
 
 namespace ohby::plan {
 
@@ -20,8 +21,11 @@ std::string num(double v) {
     return buf;
 }
 
+/// The envelope's longitudes, west bound eastward (across 180 deg when lon_min > lon_max).
+geo::LonInterval lon_of(const EnvSpec& s) { return geo::LonInterval::from_bounds(s.lon_min_rad, s.lon_max_rad); }
+
 geo::Llh centre_llh(const EnvSpec& s) {
-    return geo::Llh{0.5 * (s.lat_min_rad + s.lat_max_rad), 0.5 * (s.lon_min_rad + s.lon_max_rad), 0.0};
+    return geo::Llh{0.5 * (s.lat_min_rad + s.lat_max_rad), lon_of(s).centre_rad(), 0.0};
 }
 
 void check_spec(const EnvSpec& s) {
@@ -29,12 +33,12 @@ void check_spec(const EnvSpec& s) {
     auto finite = [](double v) { return std::isfinite(v); };
     if (!finite(s.lat_min_rad) || !finite(s.lat_max_rad) || !finite(s.lon_min_rad) || !finite(s.lon_max_rad) ||
         s.lat_min_rad < -half_pi || s.lat_max_rad > half_pi || !(s.lat_min_rad < s.lat_max_rad) ||
-        !(s.lon_min_rad < s.lon_max_rad))
+        !(lon_of(s).width_rad() > 0.0))
         throw core::UsageError("envelope lat " + num(core::rad2deg(s.lat_min_rad)) + ".." +
                                num(core::rad2deg(s.lat_max_rad)) + " deg, lon " + num(core::rad2deg(s.lon_min_rad)) +
                                ".." + num(core::rad2deg(s.lon_max_rad)) +
-                               " deg is empty or invalid (need min < max, |lat| <= 90)");
-    if (s.lon_max_rad - s.lon_min_rad > M_PI || s.lat_max_rad - s.lat_min_rad > 0.5 * M_PI)
+                               " deg is empty or invalid (need lat min < max, lon min != max, |lat| <= 90)");
+    if (lon_of(s).width_rad() > M_PI || s.lat_max_rad - s.lat_min_rad > 0.5 * M_PI)
         throw core::UsageError("envelope spans more than 180 deg of longitude or 90 deg of latitude: "
                                "too large for one tangent plane");
     if (s.dims != 2 && s.dims != 3) throw core::UsageError("grid dimension " + std::to_string(s.dims) + " is not 2 or 3");
@@ -105,13 +109,16 @@ GeoGrid::GeoGrid(const EnvSpec& spec) : spec_(spec), plane_((check_spec(spec), c
     // Planar bounding box of the envelope boundary, sampled densely (parallels bow in the plane).
     constexpr int samples = 64;
     double n_min = 1e300, n_max = -1e300, e_min = 1e300, e_max = -1e300;
-    const double dlat = spec.lat_max_rad - spec.lat_min_rad, dlon = spec.lon_max_rad - spec.lon_min_rad;
+    // Longitudes from the west bound eastward (past 180 deg for an envelope across it: LocalNed
+    // goes through ECEF, where that is the same point).
+    const geo::LonInterval lon = lon_of(spec);
+    const double dlat = spec.lat_max_rad - spec.lat_min_rad, dlon = lon.width_rad();
     for (int k = 0; k <= samples; ++k) {
         const double f = double(k) / samples;
-        const GeoPoint pts[4] = {{spec.lat_min_rad, spec.lon_min_rad + f * dlon},
-                                 {spec.lat_max_rad, spec.lon_min_rad + f * dlon},
-                                 {spec.lat_min_rad + f * dlat, spec.lon_min_rad},
-                                 {spec.lat_min_rad + f * dlat, spec.lon_max_rad}};
+        const GeoPoint pts[4] = {{spec.lat_min_rad, lon.west_rad() + f * dlon},
+                                 {spec.lat_max_rad, lon.west_rad() + f * dlon},
+                                 {spec.lat_min_rad + f * dlat, lon.west_rad()},
+                                 {spec.lat_min_rad + f * dlat, lon.east_rad()}};
         for (const GeoPoint& p : pts) {
             const Eigen::Vector2d ne = to_ne_m(p);
             n_min = std::min(n_min, ne.x());

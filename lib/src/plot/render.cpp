@@ -8,6 +8,7 @@
 
 #include "ohby/core/error.hpp"
 #include "ohby/core/units.hpp"
+#include "ohby/geo/longitude.hpp"
 #include "ohby/geo/wgs84.hpp"
 #include "ohby/math/rotation.hpp"
 #include "ohby/plot/svg.hpp"
@@ -289,19 +290,14 @@ private:
 };
 
 void Renderer::fix_plane() {
-    // Longitudes are gathered twice: as given (-180..180) and shifted to 0..360. Data across the
-    // antimeridian spans less in the second, and its centre is taken from there; otherwise a
-    // track from 179.9 E to 179.9 W would be centred on Greenwich, on the far side of the Earth.
-    double lat_lo = inf, lat_hi = -inf, lon_lo = inf, lon_hi = -inf, lon2_lo = inf, lon2_hi = -inf;
+    // Longitudes through geo::LonExtent: data across the antimeridian is centred there, not on
+    // Greenwich (a track from 179.9 E to 179.9 W spans 0.2 deg, not 359.8 deg).
+    double lat_lo = inf, lat_hi = -inf;
+    geo::LonExtent lons;
     auto see = [&](double lat, double lon) {
-        lon = wrap_pi(lon);
-        const double lon2 = lon < 0 ? lon + 2 * geo_pi : lon;
         lat_lo = std::min(lat_lo, lat);
         lat_hi = std::max(lat_hi, lat);
-        lon_lo = std::min(lon_lo, lon);
-        lon_hi = std::max(lon_hi, lon);
-        lon2_lo = std::min(lon2_lo, lon2);
-        lon2_hi = std::max(lon2_hi, lon2);
+        lons.add(lon);
     };
     auto see_track = [&](const Track& t) {
         const auto pts = t.pts.points();
@@ -325,9 +321,8 @@ void Renderer::fix_plane() {
         if (z.lat_min_rad && z.lon_min_rad) see(*z.lat_min_rad, *z.lon_min_rad);
         if (z.lat_max_rad && z.lon_max_rad) see(*z.lat_max_rad, *z.lon_max_rad);
     }
-    if (!(lat_hi >= lat_lo)) lat_lo = lat_hi = lon_lo = lon_hi = lon2_lo = lon2_hi = 0.0;
-    const double lon_c = lon2_hi - lon2_lo < lon_hi - lon_lo ? wrap_pi(0.5 * (lon2_lo + lon2_hi))
-                                                             : 0.5 * (lon_lo + lon_hi);
+    if (!(lat_hi >= lat_lo)) lat_lo = lat_hi = 0.0;
+    const double lon_c = lons.interval().centre_rad();
     // The local tangent plane at the centre of the data (geo::LocalNed; the same orthographic
     // projection as the planner's grid, docs/elos-plan.md).
     plane_.emplace(geo::Llh{0.5 * (lat_lo + lat_hi), lon_c, 0.0});
@@ -445,7 +440,7 @@ void Renderer::top(const Box& b) {
     // Longitudes continuous about the plane's centre (179.5 .. 180.5 across the antimeridian);
     // their labels are wrapped back to -180..180.
     const double lon_c = plane_->ref().lon_rad;
-    auto unwrap = [lon_c](double lon) { return lon_c + wrap_pi(lon - lon_c); };
+    auto unwrap = [lon_c](double lon) { return geo::unwrap_lon_rad(lon, lon_c); };
     double lat_lo = inf, lat_hi = -inf, lon_lo = inf, lon_hi = -inf;
     for (double fe : {-1.0, 0.0, 1.0}) {
         for (double fn : {-1.0, 0.0, 1.0}) {

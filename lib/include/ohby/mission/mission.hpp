@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "ohby/geo/longitude.hpp"
 #include "ohby/rec/records.hpp"
 
 namespace ohby::mission {
@@ -28,6 +29,19 @@ constexpr double default_envelope_m = 2000.0;
 
 /// An envelope of `north_m` x `east_m` centred on (lat, lon) [rad, m], as mission bounds.
 void set_envelope(rec::Mission& m, double lat_rad, double lon_rad, double north_m, double east_m);
+
+/// The flight envelope of `m` as a box, nullopt when a bound is missing. lon_min is the west bound
+/// and the box runs east to lon_max, across 180 deg when lon_min > lon_max (geo/longitude.hpp;
+/// schemas/mission.schema.json). The same convention holds for a no-fly box.
+std::optional<geo::LatLonBox> envelope_box(const rec::Mission& m);
+/// Sets the envelope bounds of `m` to `b`, longitudes written in (-180, 180] deg.
+void set_envelope_box(rec::Mission& m, const geo::LatLonBox& b);
+/// The box of a no-fly zone given as one, nullopt when a bound is missing.
+std::optional<geo::LatLonBox> nofly_box(const rec::Nofly& z);
+/// The corners of a box in order SW, SE, NE, NW, longitudes in (-180, 180].
+std::vector<rec::LatLon> box_corners(const geo::LatLonBox& b);
+/// The outline of a no-fly zone: its polygon, else its box's corners; empty when it has neither.
+std::vector<rec::LatLon> nofly_outline(const rec::Nofly& z);
 
 /// A new mission named `name` with home `home` (seq 0) and an envelope centred on it.
 Document make_new(const std::string& name, rec::Waypoint home, double north_m = default_envelope_m,

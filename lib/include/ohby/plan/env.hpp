@@ -2,7 +2,8 @@
 //
 // Geodetic <-> grid mapping (documented in docs/elos-plan.md):
 // - a local tangent plane touches the WGS-84 ellipsoid at the envelope centre
-//   (lat_c, lon_c) = ((lat_min + lat_max) / 2, (lon_min + lon_max) / 2), height 0;
+//   (lat_c, lon_c) = ((lat_min + lat_max) / 2, middle of the longitude interval from lon_min east
+//   to lon_max, which may cross 180 deg: geo::LonInterval), height 0;
 // - a point (lat, lon) maps to the north and east components of its NED vector from that origin,
 //   r_ob_n = C_e_n (r_eb_e(lat, lon, 0) - r_eo_e) (Groves (2013) eqs. 2.112, 2.150), i.e. an
 //   orthographic projection onto the plane; the inverse is solved by fixed-point iteration;
@@ -53,7 +54,9 @@ struct Shape {
 /// What the environment is built from.
 struct EnvSpec {
     double lat_min_rad = 0.0, lat_max_rad = 0.0;  ///< envelope latitude bounds [rad]
-    double lon_min_rad = 0.0, lon_max_rad = 0.0;  ///< envelope longitude bounds [rad]
+    /// Envelope longitude bounds [rad]: west bound eastward to the east bound, across 180 deg when
+    /// lon_min > lon_max (or lon_max > pi); the convention of geo/longitude.hpp.
+    double lon_min_rad = 0.0, lon_max_rad = 0.0;
     int dims = 2;                  ///< 2 (8-connected) or 3 (26-connected)
     double cell_m = 5.0;           ///< horizontal cell size [m]
     double layer_m = 5.0;          ///< 3D: layer height [m]
