@@ -403,6 +403,7 @@ private:
             x.end_s = o.end_s;
             x.max_horiz_m = o.horiz.peak();
             x.max_vert_m = o.vert.peak();
+            x.settled_horiz_m = o.settled.peak();
             out.push_back(x);
         }
         return out;

@@ -370,6 +370,9 @@ const Table<Outage>& table<Outage>() {
             fld("end_s", &Outage::end_s, "s", one, "first fix after the outage"),
             fld("max_horiz_m", &Outage::max_horiz_m, "m", one, "largest horizontal error during it", {}, non_negative),
             fld("max_vert_m", &Outage::max_vert_m, "m", one, "largest vertical error during it", {}, non_negative),
+            fld("settled_horiz_m", &Outage::settled_horiz_m, "m", one,
+                "largest horizontal error from nav-eval's --settle-s after its end to the next outage (re-convergence)", {},
+                non_negative),
         });
     return t;
 }

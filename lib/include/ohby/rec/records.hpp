@@ -190,6 +190,7 @@ struct Eval {
 struct Outage {
     double start_s = 0.0, end_s = 0.0;       ///< [s]
     std::optional<double> max_horiz_m, max_vert_m;  ///< largest error during the outage [m]
+    std::optional<double> settled_horiz_m;  ///< largest horizontal error from a settling time after it to the next [m]
 };
 
 /// Something the simulated vehicle (uav-sim) did, where it was then.
