@@ -38,8 +38,11 @@ public:
 
     double west_rad() const { return west_; }                ///< west bound as given [rad]
     double east_rad() const { return east_; }                ///< east bound, west <= east <= west + 2 pi [rad]
-    double west_wrapped_rad() const;                         ///< west bound in (-pi, pi] [rad]
-    double east_wrapped_rad() const;                         ///< east bound in (-pi, pi] [rad]
+    /// West bound in (-pi, pi]: the given one, to the bit, when it lies there. [rad]
+    double west_wrapped_rad() const;
+    /// East bound in (-pi, pi]: the given one, to the bit, when it lies there (so a box read and
+    /// written again keeps its bounds exactly). [rad]
+    double east_wrapped_rad() const;
     double width_rad() const { return east_ - west_; }       ///< [0, 2 pi] [rad]
     double centre_rad() const;                               ///< middle, in (-pi, pi] [rad]
     /// Whether `lon_rad` (any turn) lies in the closed interval. For an interval within [-pi, pi]
@@ -50,7 +53,8 @@ public:
     double unwrap(double lon_rad) const;
 
 private:
-    double west_ = 0.0, east_ = 0.0;
+    double west_ = 0.0, east_ = 0.0;  ///< east_ unwrapped to [west_, west_ + 2 pi]
+    double east_given_ = 0.0;         ///< east bound as given
 };
 
 /// The smallest longitude interval holding a set of longitudes spanning less than 180 deg (as
@@ -67,6 +71,7 @@ public:
 
 private:
     double lo_ = 1e300, hi_ = -1e300, lo2_ = 1e300, hi2_ = -1e300;
+    double hi2_lon_ = 0.0;  ///< the longitude (in (-pi, pi]) that gave hi2_
 };
 
 /// A latitude/longitude box: latitudes from south to north, longitudes a LonInterval.

@@ -1,0 +1,53 @@
+#!/usr/bin/env python3
+"""Compares two outputs of the same mission placed at two longitudes (the antimeridian cases).
+
+  antimeridian_shift.py NAME A B [SHIFT_DEG]
+
+A and B are read as text and cut into numbers and the text between them. The text must be equal
+(runs of white space count as one, as columns padded to the numbers' widths differ);
+each pair of numbers must be equal to 1e-9 relative (and 1e-9 absolute), or be longitudes that
+differ by SHIFT_DEG (default 2) modulo 360 to 1e-9 deg. Prints "NAME: same up to the shift" or
+the first differences, and exits 1 then.
+"""
+import re
+import sys
+
+NUM = re.compile(r"-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?")
+
+
+def tokens(path):
+    text = open(path).read()
+    out, pos = [], 0
+    for m in NUM.finditer(text):
+        out.append(("t", re.sub(r"\s+", " ", text[pos:m.start()])))
+        out.append(("n", m.group()))
+        pos = m.end()
+    out.append(("t", re.sub(r"\s+", " ", text[pos:])))
+    return out
+
+
+def same_number(a, b, shift):
+    x, y = float(a), float(b)
+    if abs(x - y) <= 1e-9 + 1e-9 * abs(x):
+        return True
+    d = (x - y - shift + 180.0) % 360.0 - 180.0
+    return abs(d) <= 1e-9
+
+
+def main():
+    name, pa, pb = sys.argv[1:4]
+    shift = float(sys.argv[4]) if len(sys.argv) > 4 else 2.0
+    ta, tb = tokens(pa), tokens(pb)
+    bad = []
+    if len(ta) != len(tb):
+        bad.append(f"{len(ta)} tokens against {len(tb)}")
+    for (ka, va), (kb, vb) in zip(ta, tb):
+        if ka != kb or (ka == "t" and va != vb) or (ka == "n" and not same_number(va, vb, shift)):
+            bad.append(f"{va!r} against {vb!r}")
+    if bad:
+        print(f"{name}: DIFFERENT: " + "; ".join(bad[:5]))
+        sys.exit(1)
+    print(f"{name}: same up to the shift")
+
+
+main()
