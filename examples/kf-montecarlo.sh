@@ -12,8 +12,8 @@
 #
 # Gate (exit 1): the forward filters must be consistent over the seeds, mean position and attitude
 # NEES within 2.4..3.6 (3 is ideal), and the smoother's bars (0.4 m RMS, 1.0 m in outages) must hold
-# on every seed. The forward filter's bars are reported, not gated: the README shows they are below
-# what these sensors allow any estimator.
+# on 95 % of the seeds. The forward filter's bars are reported, not gated: the README says why they are
+# not met (the drift bar is below what these sensors allow any estimator).
 set -euo pipefail
 build=$1
 out=$2
@@ -95,12 +95,14 @@ for v in ('forward', 'zupt', 'smoother'):
     pred = pick(v, 'predicted')
     print({'forward': 'forward filter (15 states, closed loop)', 'zupt': 'forward filter with --zupt',
            'smoother': 'RTS smoother'}[v])
-    print(f'  {"":<36} {"median":>8} {"p90":>8} {"worst":>8} {"bar":>7} {"met":>8}  '
+    print(f'  {"":<36} {"median":>8} {"p90 *":>8} {"worst":>8} {"bar":>7} {"met":>8}  '
           f'RMS over the seeds; what the filter\'s own stds predict')
     hr = [e['horiz_rms_m'] for e in ev]
     line('horizontal RMS [m]', hr, 0.4 if v == 'smoother' else 0.7,
          f'{rms(hr):.3f} m; {rms([p["horiz_rms_m"] for p in pred]):.3f} m')
     drift = [max(o) for o in outages(v)]
+    if len(drift) != len(ev):
+        fail.append(f'{v}: {len(ev) - len(drift)} seed(s) without outage records')
     # The chance that both 2-D errors stay inside the bar where the filter's std peaks in each
     # outage (Rayleigh per outage, the two taken as independent): the share of seeds to expect.
     bar = 1.0 if v == 'smoother' else 2.0
@@ -120,8 +122,11 @@ for v in ('forward', 'zupt', 'smoother'):
         if v != 'smoother' and not 2.4 <= nees <= 3.6:
             fail.append(f'{v}: mean {label} NEES {nees:.2f} outside 2.4..3.6')
     if v == 'smoother':
-        if max(e['horiz_rms_m'] for e in ev) > 0.4 or max(drift) > 1.0:
-            fail.append('smoother: a bar fails on some seed')
+        # On 95 % of the seeds: a bar on every seed would grow stricter with the number of seeds.
+        for name, xs, bar in (('horizontal RMS', [e['horiz_rms_m'] for e in ev], 0.4), ('outage drift', drift, 1.0)):
+            if sum(x <= bar for x in xs) < 0.95 * len(xs):
+                fail.append(f'smoother: {name} within {bar} m on fewer than 95 % of the seeds')
+print('* for the within-3-sigma shares: the 10th percentile')
 for f in fail:
     print('FAIL:', f)
 sys.exit(1 if fail else 0)

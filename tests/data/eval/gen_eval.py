@@ -20,6 +20,8 @@ python3 gen_eval.py outages writes outages.jsonl instead: one stream of the same
 1 Hz with gaps 20..30 s and 50..60 s (two detected outages), and an estimate whose east error is
 0.2 m, rising linearly inside the gaps to 1 m (first) and 6 m (second) at their last epoch. With
 --settle-s 2: max horiz 1 / 6 m, settled 0.2 / 0.2 m (the second gap is not the first's settling).
+python3 gen_eval.py outages tail also stops the gps at 80 s and makes the east error 3 m from
+there: a gap the stream ends in, so the second outage's settled error stays 0.2 m.
 """
 import json
 import math
@@ -45,12 +47,12 @@ def dumps(r):
     return json.dumps(r, separators=(",", ":"))
 
 
-def outages():
+def outages(tail):
     def east_err(t):
         for t0, t1, peak in ((20.0, 30.0, 1.0), (50.0, 60.0, 6.0)):
             if t0 < t < t1:
                 return 0.2 + (peak - 0.2) * (t - t0) / (t1 - 0.05 - t0)
-        return 0.2
+        return 3.0 if tail and t > 80.0 else 0.2
 
     with open("outages.jsonl", "w") as fo:
         fo.write(dumps({"type": "header", "schema": "ohby/nav/1", "producer": "gen_eval 1", "time": "sim"}) + "\n")
@@ -59,7 +61,7 @@ def outages():
             nav = {"type": "nav", "t_s": t, "lat_deg": 45.0, "h_m": h, "vn_mps": 0, "ve_mps": v, "vd_mps": 0,
                    "roll_deg": 0, "pitch_deg": 0, "yaw_deg": 90}
             fo.write(dumps(dict(nav, lon_deg=math.degrees(truth_at(t)), source="truth")) + "\n")
-            if k % 10 == 0 and not (20 < k / 10 < 30 or 50 < k / 10 < 60):
+            if k % 10 == 0 and not (20 < k / 10 < 30 or 50 < k / 10 < 60 or (tail and k / 10 > 80)):
                 fo.write(dumps({"type": "gps", "t_s": t, "lat_deg": 45.0, "lon_deg": math.degrees(truth_at(t)),
                                 "h_m": h, "fix": "3d"}) + "\n")
             te = round(t + 0.05, 3)
@@ -67,8 +69,8 @@ def outages():
             fo.write(dumps(dict(nav, t_s=te, lon_deg=math.degrees(lon), source="kf")) + "\n")
 
 
-if sys.argv[1:] == ["outages"]:
-    outages()
+if sys.argv[1:2] == ["outages"]:
+    outages(sys.argv[2:] == ["tail"])
     sys.exit(0)
 
 with open("truth.jsonl", "w") as ft:

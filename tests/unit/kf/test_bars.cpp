@@ -57,13 +57,13 @@ TEST_CASE("issue 5 bars met: horizontal RMS, x/y gyro bias, consistency, smoothe
     }
 }
 
-// Not met, and not expected to be: these bars are below what the issue's sensors allow. The
-// filter's position std at the end of a 30 s outage is 2.7-2.8 m per axis, and test_bound.cpp shows
-// that on a straight leg no estimator can do better (it sits at the one-axis bound); a 2-D error
-// that large stays under 2 m in about a quarter of outages. Without aids the yaw std after 100 s
-// predicts an RMS of about 0.20 deg (examples/kf-montecarlo.sh, 60 seeds). Hidden from CTest, run
-// with "[.bars]". With kf-fuse --zupt (the first minute is on the ground) the yaw bar holds on 52
-// of 60 nav-sim seeds (tests/cli/kf-fuse/issue5-yaw-bar-with-zupt runs seed 1).
+// Not met. The drift bar is below what the issue's sensors allow: the filter's position std at
+// the end of a 30 s outage is 2.7-2.8 m per axis, test_bound.cpp shows that on a straight leg no
+// estimator can do much better (the filter is at 0.994 x the one-axis bound), and a 2-D error that
+// large stays under 2 m in about a quarter of outages. The yaw bar is not sensor-limited: without
+// aids it holds on 32 of 60 nav-sim seeds, with kf-fuse --zupt (the first minute is on the ground)
+// on 52 of 60 (examples/kf-montecarlo.sh; tests/cli/kf-fuse/issue5-yaw-bar-with-zupt runs seed 1).
+// Hidden from CTest, run with "[.bars]".
 TEST_CASE("issue 5 bars not yet met: outage drift <= 2 m, yaw RMS after 100 s <= 0.15 deg", "[.bars]") {
     for (const kftest::Score& sc : bar_runs()) {
         KF_CAPTURE_SCORE(sc);
