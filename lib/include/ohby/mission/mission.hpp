@@ -32,7 +32,7 @@ void set_envelope(rec::Mission& m, double lat_rad, double lon_rad, double north_
 
 /// The flight envelope of `m` as a box, nullopt when a bound is missing. lon_min is the west bound
 /// and the box runs east to lon_max, across 180 deg when lon_min > lon_max (geo/longitude.hpp;
-/// schemas/mission.schema.json). The same convention holds for a no-fly box.
+/// docs/mission-edit.md, LIMITATIONS). The same convention holds for a no-fly box.
 std::optional<geo::LatLonBox> envelope_box(const rec::Mission& m);
 /// Sets the envelope bounds of `m` to `b`, longitudes written in (-180, 180] deg.
 void set_envelope_box(rec::Mission& m, const geo::LatLonBox& b);
