@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
                     "Obstacle file: .geojson, else obstacle/nofly records (JSONL or CSV); repeatable")
         ->allow_extra_args(false);
     env->add_option("--bounds", opt.bounds_deg,
-                    "Grid envelope LAT_MIN,LON_MIN,LAT_MAX,LON_MAX [deg] (default: the mission's envelope)")
+                    "Grid envelope LAT_MIN,LON_MIN,LAT_MAX,LON_MAX, east from LON_MIN to LON_MAX (across 180 deg when LON_MIN > LON_MAX) [deg] (default: the mission's envelope)")
         ->delimiter(',')->expected(4)->allow_extra_args(false);
     env->add_option("--margin-m", opt.margin_m, "Without an envelope: the way-points' box grown by this [m]")
         ->capture_default_str()->check(CLI::NonNegativeNumber);

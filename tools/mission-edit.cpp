@@ -34,7 +34,7 @@ void add_area_options(CLI::App* s, AreaArgs& a, bool point, bool box) {
         s->add_option("--radius-m", a.radius_m, "Radius of a point obstacle [m]")->check(CLI::PositiveNumber);
     }
     if (box) {
-        s->add_option("--box-deg", a.box_deg, "Box LAT_MIN LON_MIN LAT_MAX LON_MAX [deg]")->expected(4);
+        s->add_option("--box-deg", a.box_deg, "Box LAT_MIN LON_MIN LAT_MAX LON_MAX, east from LON_MIN to LON_MAX (across 180 deg when LON_MIN > LON_MAX) [deg]")->expected(4);
         s->add_option("--threat", a.threat, "A threat zone of this cost per cell instead of a strict one [1]")
             ->check(CLI::NonNegativeNumber);
     }
