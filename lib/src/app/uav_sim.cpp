@@ -83,6 +83,10 @@ public:
         : opt_(o), report_(report) {
         if (!(o.speed_mps > 0)) throw core::UsageError(fmt::format("--speed-mps must be positive: {}", o.speed_mps));
         if (!(o.time_scale > 0)) throw core::UsageError(fmt::format("--time-scale must be positive: {}", o.time_scale));
+        if (!(o.sensor_range_m > 0))
+            throw core::UsageError(fmt::format("--sensor-range-m must be positive: {}", o.sensor_range_m));
+        if (!(o.fixed_step_s >= 0))
+            throw core::UsageError(fmt::format("--fixed-step-s must not be negative: {}", o.fixed_step_s));
         link::ConnectionOptions co;
         co.sysid = static_cast<std::uint8_t>(o.sysid);
         co.compid = static_cast<std::uint8_t>(o.compid);
@@ -125,9 +129,19 @@ public:
             if (auto f = conn_->receive(std::chrono::milliseconds(5))) server_->handle(*f);
             const auto now = Clock::now();
             server_->tick(now);
-            const double dt = std::chrono::duration<double>(now - last).count() * opt_.time_scale;
+            const double dt = opt_.fixed_step_s > 0 ? opt_.fixed_step_s
+                                                    : std::chrono::duration<double>(now - last).count() * opt_.time_scale;
             last = now;
-            step(dt);
+            // Sub-steps of at most half the camera range of flight, so that a long wall-clock step
+            // (a loaded machine, a stopped process) cannot carry the vehicle past an obstacle
+            // unseen; they add up to dt exactly (the last one is what is left). One, as before, when
+            // dt is short (or zero).
+            double left = dt;
+            do {
+                const double h = std::min(left, 0.5 * opt_.sensor_range_m / speed_mps_);
+                step(h);
+                left = h < left ? left - h : 0.0;
+            } while (left > 0);
             if (!conn_->transport().has_peer()) continue;
             if (now >= next_hb) {
                 heartbeat();

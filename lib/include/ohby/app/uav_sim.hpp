@@ -18,6 +18,7 @@ struct UavSimOptions {
     double home_alt_m = 100.0;           ///< home altitude above MSL [m]
     double speed_mps = 10.0;             ///< cruise speed (3D, straight legs) [m/s]
     double time_scale = 1.0;             ///< simulated seconds per wall-clock second [1]
+    double fixed_step_s = 0.0;           ///< test hook: simulated seconds per loop pass, not the wall clock (0: off) [s]
     double max_run_s = 60.0;             ///< wall-clock run time before the vehicle exits [s]
     double telemetry_hz = 4.0;           ///< GLOBAL_POSITION_INT rate, wall clock [Hz]
     double acceptance_m = 1.0;           ///< default acceptance radius [m]
