@@ -96,8 +96,7 @@ Shape shape_of(const rec::Nofly& z, const std::string& where) {
         s.polygons.push_back(std::move(ring));
     } else if (const auto box = mission::nofly_box(z)) {
         // lon_min is the west bound: lon_min > lon_max is a box across 180 deg (geo/longitude.hpp).
-        if (!(box->lat_min_rad < box->lat_max_rad) || !(box->lon.width_rad() > 0.0))
-            throw core::DataError(s.where, "box with lat_min >= lat_max or lon_min == lon_max");
+        if (const std::string p = mission::box_problem(*box); !p.empty()) throw core::DataError(s.where, "box: " + p);
         std::vector<plan::GeoPoint> ring;
         for (const auto& v : mission::box_corners(*box)) ring.push_back({v.lat_rad, v.lon_rad});
         s.polygons.push_back(std::move(ring));

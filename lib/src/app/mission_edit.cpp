@@ -14,6 +14,7 @@
 
 #include "ohby/core/error.hpp"
 #include "ohby/core/units.hpp"
+#include "ohby/geo/longitude.hpp"
 #include "ohby/geo/wgs84.hpp"
 #include "ohby/io/records.hpp"
 #include "ohby/io/stream.hpp"
@@ -87,7 +88,7 @@ std::optional<rec::LatLon> position(const mission::Document& d, std::optional<do
     if (lat_deg && !ne_m.empty()) throw core::UsageError(fmt::format("{}: give --lat-deg/--lon-deg or --ne-m, not both", what));
     if (lat_deg) {
         if (std::abs(*lat_deg) > 90) throw core::UsageError(fmt::format("--lat-deg {}: outside [-90, 90]", *lat_deg));
-        return rec::LatLon{deg_to_rad(*lat_deg), deg_to_rad(*lon_deg)};
+        return rec::LatLon{deg_to_rad(*lat_deg), geo::wrap_lon_rad(deg_to_rad(*lon_deg))};  // 180..360 as -180..0
     }
     if (ne_m.empty()) return std::nullopt;
     if (ne_m.size() != 2) throw core::UsageError(fmt::format("{}: --ne-m takes 2 values (north east), got {}", what, ne_m.size()));
@@ -225,14 +226,13 @@ rec::Nofly nofly_of(const mission::Document& d, const AreaArgs& a) {
         if (!z.polygon.empty()) throw core::UsageError("nofly add: give a polygon or --box-deg, not both");
         if (a.box_deg.size() != 4) throw core::UsageError("nofly add: --box-deg takes LAT_MIN LON_MIN LAT_MAX LON_MAX");
         // LON_MIN is the west bound, LON_MAX the east one: LON_MIN > LON_MAX is a box across 180 deg.
-        if (a.box_deg[0] >= a.box_deg[2]) {
-            throw core::UsageError("nofly add: --box-deg: the minimum latitude must be below the maximum");
-        }
-        if (a.box_deg[1] == a.box_deg[3]) throw core::UsageError("nofly add: --box-deg: the box has no width in longitude");
         z.lat_min_rad = deg_to_rad(a.box_deg[0]);
         z.lon_min_rad = deg_to_rad(a.box_deg[1]);
         z.lat_max_rad = deg_to_rad(a.box_deg[2]);
         z.lon_max_rad = deg_to_rad(a.box_deg[3]);
+        if (const std::string p = mission::box_problem(*mission::nofly_box(z)); !p.empty()) {
+            throw core::UsageError("nofly add: --box-deg: " + p);
+        }
     } else if (z.polygon.empty()) {
         throw core::UsageError("nofly add: give a polygon (--polygon-deg/--polygon-ne-m) or --box-deg");
     }

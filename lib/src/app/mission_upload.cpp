@@ -393,6 +393,7 @@ std::vector<MissionItemInt> fence_items(const MissionPlan& plan) {
     // The envelope and no-fly boxes as 4-vertex polygons (lon_min > lon_max: across 180 deg,
     // corners in [-180, 180]); the vehicle measures them in its local plane.
     if (const auto env = plan.mission ? mission::envelope_box(*plan.mission) : std::nullopt) {
+        if (const std::string p = mission::box_problem(*env); !p.empty()) throw core::DataError("mission", "flight envelope: " + p);
         polygon(MavCmd::nav_fence_polygon_vertex_inclusion, mission::box_corners(*env));
     }
     for (const auto& z : plan.nofly) {
@@ -400,6 +401,9 @@ std::vector<MissionItemInt> fence_items(const MissionPlan& plan) {
         if (z.polygon.size() >= 3) {
             polygon(MavCmd::nav_fence_polygon_vertex_exclusion, z.polygon);
         } else if (const auto b = mission::nofly_box(z)) {
+            if (const std::string p = mission::box_problem(*b); !p.empty()) {
+                throw core::DataError("nofly" + (z.id ? " \"" + *z.id + "\"" : std::string()), "box: " + p);
+            }
             polygon(MavCmd::nav_fence_polygon_vertex_exclusion, mission::box_corners(*b));
         }
     }

@@ -3,6 +3,7 @@
 #include "ohby/mission/mavlink.hpp"
 
 #include "ohby/core/error.hpp"
+#include "ohby/geo/longitude.hpp"
 #include "ohby/mission/formats.hpp"
 
 namespace ohby::mission {
@@ -25,7 +26,7 @@ std::vector<MavItem> waypoint_items(const rec::Waypoint& w) {
     };
     MavItem it;
     it.lat_deg = rad_to_deg(w.lat_rad);
-    it.lon_deg = rad_to_deg(w.lon_rad);
+    it.lon_deg = rad_to_deg(geo::wrap_lon_rad(w.lon_rad));
     it.alt_m = w.alt_m;
     if (task == "none") {
         it.command = mav::nav_waypoint;
@@ -104,7 +105,7 @@ MavItem home_item(const rec::Waypoint& home) {
     it.command = mav::nav_waypoint;
     it.frame = frame_of(home.alt_ref, waypoint_name(home));
     it.lat_deg = rad_to_deg(home.lat_rad);
-    it.lon_deg = rad_to_deg(home.lon_rad);
+    it.lon_deg = rad_to_deg(geo::wrap_lon_rad(home.lon_rad));
     it.alt_m = home.alt_m;
     return it;
 }
@@ -117,7 +118,7 @@ std::vector<MavItem> rally_items(const std::vector<rec::Rally>& rally) {
         it.frame = frame_of(r.alt_ref, rally_name(r));
         it.p[3] = 0;
         it.lat_deg = rad_to_deg(r.lat_rad);
-        it.lon_deg = rad_to_deg(r.lon_rad);
+        it.lon_deg = rad_to_deg(geo::wrap_lon_rad(r.lon_rad));
         it.alt_m = r.alt_m;
         items.push_back(it);
     }

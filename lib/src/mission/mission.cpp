@@ -126,6 +126,19 @@ std::optional<geo::LatLonBox> nofly_box(const rec::Nofly& z) {
     return geo::LatLonBox{*z.lat_min_rad, *z.lat_max_rad, geo::LonInterval::from_bounds(*z.lon_min_rad, *z.lon_max_rad)};
 }
 
+std::string box_problem(const geo::LatLonBox& b) {
+    if (!(b.lat_min_rad < b.lat_max_rad)) {
+        return "its south bound " + num(core::rad2deg(b.lat_min_rad)) + " deg is not below its north bound " +
+               num(core::rad2deg(b.lat_max_rad)) + " deg";
+    }
+    const double w = b.lon.width_rad();
+    const std::string from = "from " + num(core::rad2deg(b.lon.west_wrapped_rad())) + " deg east to " +
+                             num(core::rad2deg(b.lon.east_wrapped_rad())) + " deg";
+    if (!(w > 0.0)) return "it has no width in longitude (" + from + ")";
+    if (w > core::pi) return from + " it spans " + num(core::rad2deg(w)) + " deg of longitude, more than 180 (corners swapped?)";
+    return {};
+}
+
 std::vector<rec::LatLon> box_corners(const geo::LatLonBox& b) {
     const double w = b.lon.west_wrapped_rad(), e = b.lon.east_wrapped_rad();
     return {{b.lat_min_rad, w}, {b.lat_min_rad, e}, {b.lat_max_rad, e}, {b.lat_max_rad, w}};
@@ -288,6 +301,15 @@ Validation validate(const Document& d, const ValidateOptions& o) {
     const std::optional<geo::LatLonBox> box = m ? envelope_box(*m) : std::nullopt;
     const bool env = box.has_value();
     if (m && !env) find("mission", "no flight envelope (lat_min_deg, lat_max_deg, lon_min_deg, lon_max_deg)");
+    if (env) {
+        if (const std::string p = box_problem(*box); !p.empty()) find("mission", "flight envelope: " + p);
+    }
+    for (std::size_t i = 0; i < d.noflies.size(); ++i) {
+        if (!d.noflies[i].polygon.empty()) continue;
+        if (const auto b = nofly_box(d.noflies[i])) {
+            if (const std::string p = box_problem(*b); !p.empty()) find(nofly_name(d.noflies[i], i), "box: " + p);
+        }
+    }
     auto in_env = [&](double lat, double lon) { return box->contains(lat, lon); };
     auto ll = [](double lat, double lon) { return num(core::rad2deg(lat)) + ", " + num(core::rad2deg(lon)); };
     if (env) {
@@ -338,6 +360,7 @@ Validation validate(const Document& d, const ValidateOptions& o) {
     for (std::size_t i = 0; i < d.noflies.size(); ++i) {
         const auto& z = d.noflies[i];
         if (z.strict && !*z.strict) continue;
+        if (const auto bx = z.polygon.empty() ? nofly_box(z) : std::nullopt; bx && !box_problem(*bx).empty()) continue;  // found above
         Block b{nofly_name(z, i), {}, z.bottom_m, z.top_m};
         for (const auto& p : nofly_outline(z)) b.region.poly.push_back(ne(f, p.lat_rad, p.lon_rad));
         if (b.region.poly.size() < 3) {

@@ -6,7 +6,10 @@
 A and B are read as text and cut into numbers and the text between them. The text must be equal
 (runs of white space count as one, as columns padded to the numbers' widths differ);
 each pair of numbers must be equal to 1e-9 relative (and 1e-9 absolute), or be longitudes that
-differ by SHIFT_DEG (default 2) modulo 360 to 1e-9 deg. Prints "NAME: same up to the shift" or
+differ by SHIFT_DEG (default 2) modulo 360 to 1e-9 deg. Only numbers of 170 or more in magnitude
+on both sides count as longitudes (the cases' missions lie at 178-180 deg and latitude -16.5;
+their altitudes, counts and exit statuses are far below 170), so a shifted altitude or count
+is a difference. An empty file is a difference too. Prints "NAME: same up to the shift" or
 the first differences, and exits 1 then.
 """
 import re
@@ -30,6 +33,8 @@ def same_number(a, b, shift):
     x, y = float(a), float(b)
     if abs(x - y) <= 1e-9 + 1e-9 * abs(x):
         return True
+    if min(abs(x), abs(y)) < 170.0:
+        return False
     d = (x - y - shift + 180.0) % 360.0 - 180.0
     return abs(d) <= 1e-9
 
@@ -38,7 +43,7 @@ def main():
     name, pa, pb = sys.argv[1:4]
     shift = float(sys.argv[4]) if len(sys.argv) > 4 else 2.0
     ta, tb = tokens(pa), tokens(pb)
-    bad = []
+    bad = [f"{p} is empty" for p in (pa, pb) if not open(p).read().strip()]
     if len(ta) != len(tb):
         bad.append(f"{len(ta)} tokens against {len(tb)}")
     for (ka, va), (kb, vb) in zip(ta, tb):

@@ -178,3 +178,27 @@ TEST_CASE("antimeridian: the thesis file takes an envelope across 180 deg, not o
     CHECK_THROWS_AS(mission::import_mission("-16.49 -10 -16.51 10\n0 -16.5 0 0 none\n", mission::Interchange::thesis, "t"),
                     core::DataError);
 }
+
+TEST_CASE("antimeridian: MAVLink items carry longitudes in [-180, 180] whatever the record holds") {
+    rec::Waypoint home, w;
+    home.lat_rad = w.lat_rad = deg2rad(lat0_deg);
+    home.lon_rad = deg2rad(179.998);
+    w.lon_rad = deg2rad(180.002);  // east of 180 written the long way (records allow up to 360)
+    w.alt_m = 30;
+    const auto items = mission::mission_items({home, w});
+    REQUIRE(items.size() == 1);
+    CHECK(items[0].lon_deg == Approx(-179.998).margin(1e-12));
+    CHECK(mission::home_item(home).lon_deg == Approx(179.998).margin(1e-12));
+}
+
+TEST_CASE("antimeridian: a box wider than 180 deg or without width is a problem, one across 180 deg is not") {
+    auto box = [](double lat0, double lon_w, double lat1, double lon_e) {
+        return geo::LatLonBox{deg2rad(lat0), deg2rad(lat1), geo::LonInterval::from_bounds(deg2rad(lon_w), deg2rad(lon_e))};
+    };
+    CHECK(mission::box_problem(box(47, 8.5, 47.1, 8.6)).empty());
+    CHECK(mission::box_problem(box(-16.6, 179.99, -16.4, -179.99)).empty());  // 0.02 deg across 180
+    CHECK_THAT(mission::box_problem(box(47, 8.6, 47.1, 8.5)), Catch::Contains("corners swapped"));  // 359.9 deg
+    CHECK_THAT(mission::box_problem(box(47, -180, 47.1, 180)), Catch::Contains("more than 180"));
+    CHECK_THAT(mission::box_problem(box(47, 8.5, 47.1, 8.5)), Catch::Contains("no width"));
+    CHECK_THAT(mission::box_problem(box(47.1, 8.5, 47, 8.6)), Catch::Contains("not below its north bound"));
+}

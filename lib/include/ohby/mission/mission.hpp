@@ -38,6 +38,10 @@ std::optional<geo::LatLonBox> envelope_box(const rec::Mission& m);
 void set_envelope_box(rec::Mission& m, const geo::LatLonBox& b);
 /// The box of a no-fly zone given as one, nullopt when a bound is missing.
 std::optional<geo::LatLonBox> nofly_box(const rec::Nofly& z);
+/// What makes `b` unusable as an envelope or no-fly box, empty when nothing: the south bound not
+/// below the north one, no width in longitude, or more than 180 deg of it (a box that wide is most
+/// likely one with its corners swapped; an envelope or zone that wide is not supported).
+std::string box_problem(const geo::LatLonBox& b);
 /// The corners of a box in order SW, SE, NE, NW, longitudes in (-180, 180].
 std::vector<rec::LatLon> box_corners(const geo::LatLonBox& b);
 /// The outline of a no-fly zone: its polygon, else its box's corners; empty when it has neither.
