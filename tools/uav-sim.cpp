@@ -24,8 +24,9 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(0.1, 100.0));
     cmd.add_option("--time-scale", opt.time_scale, "Simulated seconds per wall-clock second [1]")->capture_default_str()
         ->check(CLI::Range(0.01, 1000.0));
-    cmd.add_option("--fixed-step-s", opt.fixed_step_s, "Test hook: simulated seconds per loop pass instead of "
-                                                        "the wall clock [s]")->check(CLI::Range(0.0, 3600.0))->group("");
+    cmd.add_option("--fixed-step-s", opt.fixed_step_s,
+                   "Test hook: simulated seconds per loop pass instead of the wall clock (0: wall clock times "
+                   "--time-scale) [s]")->check(CLI::Range(0.0, 3600.0));
     cmd.add_option("--max-run-s", opt.max_run_s, "Exit after this wall-clock time [s]")->capture_default_str()
         ->check(CLI::Range(0.1, 86400.0));
     cmd.add_option("--telemetry-hz", opt.telemetry_hz, "GLOBAL_POSITION_INT rate [Hz]")->capture_default_str()
