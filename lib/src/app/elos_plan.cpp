@@ -180,7 +180,8 @@ private:
                 lat1 = std::max(lat1, w->lat_rad);
                 lons.add(w->lon_rad);
             }
-            const double lon0 = lons.interval().west_rad(), lon1 = lons.interval().east_rad();
+            const geo::LonInterval lon = lons.interval();
+            const double lon0 = lon.west_rad(), lon1 = lon.east_rad();
             const double lat_c = 0.5 * (lat0 + lat1);
             const double dlat = opt_.margin_m / geo::meridian_radius_m(lat_c);
             const double dlon = opt_.margin_m / (geo::transverse_radius_m(lat_c) * std::max(std::cos(lat_c), 1e-6));

@@ -653,7 +653,8 @@ private:
     Counts counts_;
     int rejects_in_row_ = 0;
     // A deque, not a vector: growing a vector copies it, and the copy briefly doubles the largest
-    // allocation (a 1-hour 200 Hz log: 804 MB peak with a vector).
+    // allocation (1 h at 200 Hz with --smooth --drop-imu: 761 MiB peak with a vector, 425 MiB with
+    // the deque; examples/reliability.sh load).
     std::deque<Epoch> epochs_;
 };
 

@@ -304,10 +304,14 @@ Validation validate(const Document& d, const ValidateOptions& o) {
     if (env) {
         if (const std::string p = box_problem(*box); !p.empty()) find("mission", "flight envelope: " + p);
     }
+    std::vector<bool> bad_box(d.noflies.size(), false);  // left out of the geometry below
     for (std::size_t i = 0; i < d.noflies.size(); ++i) {
         if (!d.noflies[i].polygon.empty()) continue;
         if (const auto b = nofly_box(d.noflies[i])) {
-            if (const std::string p = box_problem(*b); !p.empty()) find(nofly_name(d.noflies[i], i), "box: " + p);
+            if (const std::string p = box_problem(*b); !p.empty()) {
+                find(nofly_name(d.noflies[i], i), "box: " + p);
+                bad_box[i] = true;
+            }
         }
     }
     auto in_env = [&](double lat, double lon) { return box->contains(lat, lon); };
@@ -360,7 +364,7 @@ Validation validate(const Document& d, const ValidateOptions& o) {
     for (std::size_t i = 0; i < d.noflies.size(); ++i) {
         const auto& z = d.noflies[i];
         if (z.strict && !*z.strict) continue;
-        if (const auto bx = z.polygon.empty() ? nofly_box(z) : std::nullopt; bx && !box_problem(*bx).empty()) continue;  // found above
+        if (bad_box[i]) continue;  // reported above
         Block b{nofly_name(z, i), {}, z.bottom_m, z.top_m};
         for (const auto& p : nofly_outline(z)) b.region.poly.push_back(ne(f, p.lat_rad, p.lon_rad));
         if (b.region.poly.size() < 3) {

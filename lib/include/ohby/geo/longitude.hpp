@@ -7,7 +7,8 @@
 // lon_min > lon_max (RFC 7946 section 5.2 has the same rule for GeoJSON bounding boxes). Readers also
 // take a bound outside [-180, 180] (west 179.99, east 180.01 is the same box as west 179.99,
 // east -179.99), so files written either way read the same. A box with lon_max - lon_min = 360 deg
-// is the whole parallel; lon_min == lon_max is a box of zero width.
+// is the whole parallel; lon_min == lon_max is a box of zero width. (Mission envelopes and no-fly
+// boxes must span more than 0 and at most 180 deg: mission::box_problem.)
 //
 // Geometry near the mission is done in a local tangent plane (LocalNed goes through ECEF, where
 // longitude has no seam); these functions are for the few places that compare or subtract
