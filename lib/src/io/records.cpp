@@ -230,6 +230,13 @@ void check_lat(const rec::FieldInfo& f, double wire, const Where& where, std::st
     }
 }
 
+/// Longitudes as the tables' lon_range: 180..360 is the western hemisphere (geo/longitude.hpp).
+void check_lon(const rec::FieldInfo& f, double wire, const Where& where, std::string_view text) {
+    if (wire < -360.0 || wire > 360.0) {
+        field_fail(where, f.name, fmt::format("longitude {} is outside [-360, 360]", text));
+    }
+}
+
 std::vector<rec::LatLon> read_points(const rec::FieldInfo& f, const Token& t, const Where& where) {
     std::vector<rec::LatLon> pts;
     auto number = [&](std::string_view s, bool is_lat) {
@@ -237,7 +244,11 @@ std::vector<rec::LatLon> read_points(const rec::FieldInfo& f, const Token& t, co
         if (rec::parse_scaled(s, f.si_per_wire, si, wire) != rec::NumberError::none) {
             field_fail(where, f.name, fmt::format("cannot read \"{}\" as a number", quote_short(s)));
         }
-        if (is_lat) check_lat(f, wire, where, s);
+        if (is_lat) {
+            check_lat(f, wire, where, s);
+        } else {
+            check_lon(f, wire, where, s);
+        }
         return si;
     };
     if (t.csv) {

@@ -31,7 +31,7 @@ std::string json_schema(const rec::TableInfo& table) {
                 p["type"] = "array";
                 json pair{{"type", "array"},
                           {"prefixItems", json::array({json{{"type", "number"}, {"minimum", -90}, {"maximum", 90}},
-                                                       json{{"type", "number"}}})},
+                                                       json{{"type", "number"}, {"minimum", -360}, {"maximum", 360}}})},
                           {"minItems", 2},
                           {"maxItems", 2}};
                 p["items"] = pair;

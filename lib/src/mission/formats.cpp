@@ -58,6 +58,29 @@ double rad_to_deg(double rad) {
 namespace {
 double deg2rad(double deg) { return deg_to_rad(deg); }
 double rad2deg(double rad) { return rad_to_deg(rad); }
+
+/// A latitude read from a file: finite and within [-90, 90] deg, else a data error naming the
+/// source and field. [deg -> rad]
+double lat_rad_of(double deg, const std::string& where, const char* field) {
+    if (!std::isfinite(deg)) throw core::DataError(where, std::string("field \"") + field + "\": expected a number, got " + shortest(deg));
+    if (!(std::abs(deg) <= 90.0)) {
+        throw core::DataError(where, std::string("field \"") + field + "\": latitude " + shortest(deg) +
+                                         " deg outside [-90, 90]");
+    }
+    return deg2rad(deg);
+}
+
+/// A longitude read from a file: finite and within [-360, 360] deg (files may write 180..360 for
+/// the western hemisphere, geo/longitude.hpp), else a data error naming the source and field. A
+/// longitude of 1e18 deg has no meaning, and converting it loses every digit. [deg -> rad]
+double lon_rad_of(double deg, const std::string& where, const char* field) {
+    if (!std::isfinite(deg)) throw core::DataError(where, std::string("field \"") + field + "\": expected a number, got " + shortest(deg));
+    if (!(std::abs(deg) <= 360.0)) {
+        throw core::DataError(where, std::string("field \"") + field + "\": longitude " + shortest(deg) +
+                                         " deg outside [-360, 360]");
+    }
+    return deg2rad(deg);
+}
 }  // namespace
 
 Interchange parse_interchange(std::string_view n) {
@@ -207,6 +230,10 @@ void from_items(const std::vector<Item>& items, Imported& im, const ImportOption
             continue;
         }
         if (w.task == std::string("none")) w.task.reset();
+        if (it.command != mav::nav_return_to_launch && !std::isfinite(it.alt_m)) {
+            // A .plan "params" null or a WPL "nan" in the altitude: no altitude to fly at.
+            throw core::DataError(it.where, "field \"alt\": expected a number, got " + shortest(it.alt_m));
+        }
         const rec::Waypoint& prev = im.doc.waypoints.back();
         const bool no_position = it.lat_deg == 0 && it.lon_deg == 0;
         if (no_position && it.command != mav::nav_waypoint) {
@@ -221,8 +248,8 @@ void from_items(const std::vector<Item>& items, Imported& im, const ImportOption
                 w.alt_m = it.alt_m;
             }
         } else {
-            w.lat_rad = deg2rad(it.lat_deg);
-            w.lon_rad = deg2rad(it.lon_deg);
+            w.lat_rad = lat_rad_of(it.lat_deg, it.where, "lat");
+            w.lon_rad = lon_rad_of(it.lon_deg, it.where, "lon");
             w.alt_m = it.alt_m;
         }
         if (it.command == mav::nav_waypoint) {
@@ -248,10 +275,11 @@ void from_items(const std::vector<Item>& items, Imported& im, const ImportOption
     }
 }
 
-rec::Waypoint home_from(double lat_deg, double lon_deg, double alt_m) {
+rec::Waypoint home_from(double lat_deg, double lon_deg, double alt_m, const std::string& where, const char* field) {
     rec::Waypoint h;
-    h.lat_rad = deg2rad(lat_deg);
-    h.lon_rad = deg2rad(lon_deg);
+    h.lat_rad = lat_rad_of(lat_deg, where, field);
+    h.lon_rad = lon_rad_of(lon_deg, where, field);
+    if (!std::isfinite(alt_m)) throw core::DataError(where, std::string("field \"") + field + "\": altitude: expected a number, got " + shortest(alt_m));
     h.alt_m = alt_m;
     h.alt_ref = "amsl";
     return h;
@@ -344,14 +372,14 @@ Imported read_thesis(std::string_view text, const std::string& src, const Import
             // The upper (east) longitude below the lower (west) one is an envelope across 180 deg
             // (geo/longitude.hpp); one wider than 180 deg is refused, likely swapped corners.
             if (ulat < llat) throw core::DataError(where, "envelope: upper latitude below the lower one");
-            if (geo::LonInterval::from_bounds(deg2rad(llon), deg2rad(ulon)).width_rad() > core::pi) {
+            m.lat_max_rad = lat_rad_of(ulat, where, "upper latitude");
+            m.lon_max_rad = lon_rad_of(ulon, where, "upper longitude");
+            m.lat_min_rad = lat_rad_of(llat, where, "lower latitude");
+            m.lon_min_rad = lon_rad_of(llon, where, "lower longitude");
+            if (geo::LonInterval::from_bounds(*m.lon_min_rad, *m.lon_max_rad).width_rad() > core::pi) {
                 throw core::DataError(where, "envelope: from lower longitude " + f[3] + " east to upper longitude " + f[1] +
                                                  " spans more than 180 deg (corners swapped?)");
             }
-            m.lat_max_rad = deg2rad(ulat);
-            m.lon_max_rad = deg2rad(ulon);
-            m.lat_min_rad = deg2rad(llat);
-            m.lon_min_rad = deg2rad(llon);
             first = false;
             continue;
         }
@@ -365,8 +393,8 @@ Imported read_thesis(std::string_view text, const std::string& src, const Import
             throw core::DataError(where, "field \"id\": expected " + std::to_string(im.doc.waypoints.size()) + ", got " + f[0]);
         }
         w.seq = static_cast<std::int64_t>(id);
-        w.lat_rad = deg2rad(number(f[1], where, "latitude"));
-        w.lon_rad = deg2rad(number(f[2], where, "longitude"));
+        w.lat_rad = lat_rad_of(number(f[1], where, "latitude"), where, "latitude");
+        w.lon_rad = lon_rad_of(number(f[2], where, "longitude"), where, "longitude");
         w.alt_m = number(f[3], where, "altitude");
         if (!known_task(f[4])) throw core::DataError(where, "field \"task\": unknown task \"" + f[4] + "\"");
         if (f[4] != "none") w.task = f[4];
@@ -446,7 +474,7 @@ Imported read_wpl(std::string_view text, const std::string& src, const ImportOpt
         it.where = where;
         if (!home) {
             if (v[0] != 0) throw core::DataError(where, "line 0 (home) must have seq 0, got " + f[0]);
-            rec::Waypoint h = home_from(it.lat_deg, it.lon_deg, it.alt_m);
+            rec::Waypoint h = home_from(it.lat_deg, it.lon_deg, it.alt_m, where, "lat/lon");
             if (it.frame == 3 || it.frame == 6) h.alt_ref.reset();
             im.doc.waypoints.push_back(h);
             home = true;
@@ -510,7 +538,7 @@ std::vector<rec::LatLon> latlon_array(const json& arr, const std::string& where)
     std::vector<rec::LatLon> out;
     for (const auto& p : arr) {
         if (!p.is_array() || p.size() < 2) throw core::DataError(where, "vertex: expected [lat, lon], got " + p.dump());
-        out.push_back({deg2rad(jcoord(p[0], where, "lat")), deg2rad(jcoord(p[1], where, "lon"))});
+        out.push_back({lat_rad_of(jcoord(p[0], where, "lat"), where, "lat"), lon_rad_of(jcoord(p[1], where, "lon"), where, "lon")});
     }
     return out;
 }
@@ -524,7 +552,11 @@ json latlon_json(const std::vector<rec::LatLon>& v) {
 /// Sets the mission envelope to the bounding box of `poly` (and of the envelope already set);
 /// true when the polygon is that box. Longitudes through geo::LonExtent, so a polygon across
 /// 180 deg gives an envelope with lon_min > lon_max, not one round the Earth.
-bool envelope_from(rec::Mission& m, const std::vector<rec::LatLon>& poly) {
+bool envelope_from(rec::Mission& m, const std::vector<rec::LatLon>& poly, const std::string& where) {
+    if (poly.size() < 3) {
+        // Found by fuzz_mission_plan: an empty inclusion polygon made an envelope of +-1e9 rad.
+        throw core::DataError(where, "envelope polygon with " + std::to_string(poly.size()) + " vertices (need 3 or more)");
+    }
     double a = 1e9, b = -1e9;
     geo::LonExtent lon;
     for (const auto& p : poly) {
@@ -601,7 +633,7 @@ rec::Nofly nofly_from(const std::vector<rec::LatLon>& poly, const json& x, const
     opt_from(x, "top_m", z.top_m, where);
     if (x.value("box", false) && poly.size() == 4) {
         rec::Mission tmp;
-        envelope_from(tmp, poly);
+        envelope_from(tmp, poly, where);
         z.lat_min_rad = tmp.lat_min_rad;
         z.lat_max_rad = tmp.lat_max_rad;
         z.lon_min_rad = tmp.lon_min_rad;
@@ -717,7 +749,7 @@ Imported read_plan(std::string_view text, const std::string& src, const ImportOp
     const json home = mj.value("plannedHomePosition", json());
     if (!home.is_array() || home.size() < 3) throw core::DataError(src, "mission: no plannedHomePosition [lat, lon, alt]");
     rec::Waypoint h = home_from(jnum(home[0], src, "plannedHomePosition"), jnum(home[1], src, "plannedHomePosition"),
-                                jnum(home[2], src, "plannedHomePosition"));
+                                jnum(home[2], src, "plannedHomePosition"), src, "plannedHomePosition");
     if (x.value("home_alt_ref", "") == "home") h.alt_ref.reset();
     im.doc.waypoints.push_back(h);
     std::vector<Item> items;
@@ -760,7 +792,7 @@ Imported read_plan(std::string_view text, const std::string& src, const ImportOp
     auto polygon_item = [&](const std::vector<rec::LatLon>& poly, bool inclusion, const json& ex, const std::string& where) {
         const std::string kind = ex.value("kind", "");
         if (inclusion) {
-            if (!envelope_from(m, poly) && kind != "envelope") {
+            if (!envelope_from(m, poly, where) && kind != "envelope") {
                 im.warnings.push_back(where + ": inclusion polygon imported as the envelope (its bounding box)");
             }
         } else if (kind == "obstacle") {
@@ -791,12 +823,13 @@ Imported read_plan(std::string_view text, const std::string& src, const ImportOp
         const double lat = jnum(centre[0], where, "center"), lon = jnum(centre[1], where, "center");
         const double r = jnum(c.value("radius", json()), where, "radius");
         if (!std::isfinite(lat) || !std::isfinite(lon)) throw core::DataError(where, "field \"center\": expected [lat, lon] numbers");
+        const double lat_rad = lat_rad_of(lat, where, "center"), lon_rad = lon_rad_of(lon, where, "center");
         if (!(r > 0) || !std::isfinite(r)) throw core::DataError(where, "field \"radius\": expected a positive number, got " + c.value("radius", json()).dump());
         if (cj.value("inclusion", true)) {
             // An inclusion circle becomes the envelope box around it.
             rec::Mission tmp;
-            set_envelope(tmp, deg2rad(lat), deg2rad(lon), 2 * r, 2 * r);
-            envelope_from(m, envelope_polygon(tmp));
+            set_envelope(tmp, lat_rad, lon_rad, 2 * r, 2 * r);
+            envelope_from(m, envelope_polygon(tmp), where);
             im.warnings.push_back(where + ": inclusion circle imported as the envelope (its bounding box)");
         } else {
             rec::Obstacle ob;
@@ -804,8 +837,8 @@ Imported read_plan(std::string_view text, const std::string& src, const ImportOp
             opt_from(ex, "id", ob.id, where);
             opt_from(ex, "bottom_m", ob.bottom_m, where);
             opt_from(ex, "top_m", ob.top_m, where);
-            ob.lat_rad = deg2rad(lat);
-            ob.lon_rad = deg2rad(lon);
+            ob.lat_rad = lat_rad;
+            ob.lon_rad = lon_rad;
             ob.radius_m = r;
             im.doc.obstacles.push_back(ob);
         }
@@ -825,8 +858,8 @@ Imported read_plan(std::string_view text, const std::string& src, const ImportOp
         }
         rec::Rally r;
         r.seq = static_cast<std::int64_t>(k);
-        r.lat_rad = deg2rad(lat);
-        r.lon_rad = deg2rad(lon);
+        r.lat_rad = lat_rad_of(lat, where, "lat");
+        r.lon_rad = lon_rad_of(lon, where, "lon");
         r.alt_m = alt;
         if (names.is_array() && k < names.size() && names[k].is_object()) opt_from(names[k], "name", r.name, where);
         im.doc.rallies.push_back(r);
@@ -849,7 +882,7 @@ std::vector<rec::LatLon> from_ring(const json& coords, const std::string& where)
     std::vector<rec::LatLon> v;
     for (const auto& p : coords[0]) {
         if (!p.is_array() || p.size() < 2) throw core::DataError(where, "Polygon vertex: expected [lon, lat]");
-        v.push_back({deg2rad(jcoord(p[1], where, "lat")), deg2rad(jcoord(p[0], where, "lon"))});
+        v.push_back({lat_rad_of(jcoord(p[1], where, "lat"), where, "lat"), lon_rad_of(jcoord(p[0], where, "lon"), where, "lon")});
     }
     if (v.size() >= 2 && v.front() == v.back()) v.pop_back();
     return v;
@@ -919,8 +952,8 @@ template <class R>
 void point_feature(const std::string& gt, const json& c, const json& p, const std::string& where, const std::string& kind,
                    std::size_t index, R& r) {
     if (gt != "Point" || !c.is_array() || c.size() < 2) throw core::DataError(where, kind + ": expected a Point [lon, lat, alt]");
-    r.lon_rad = deg2rad(jcoord(c[0], where, "lon"));
-    r.lat_rad = deg2rad(jcoord(c[1], where, "lat"));
+    r.lon_rad = lon_rad_of(jcoord(c[0], where, "lon"), where, "lon");
+    r.lat_rad = lat_rad_of(jcoord(c[1], where, "lat"), where, "lat");
     std::optional<double> alt;
     opt_from(p, "alt_m", alt, where);
     if (!alt && c.size() >= 3) alt = jnum(c[2], where, "alt");
@@ -958,7 +991,7 @@ Imported read_geojson(std::string_view text, const std::string& src, const Impor
             opt_from(p, "alt_min_m", m.alt_min_m, where);
             opt_from(p, "alt_max_m", m.alt_max_m, where);
             opt_from(p, "alt_ref", m.alt_ref, where);
-            if (gt == "Polygon") envelope_from(m, from_ring(c, where));
+            if (gt == "Polygon") envelope_from(m, from_ring(c, where), where);
             continue;
         }
         if (kind == "waypoint") {
@@ -991,8 +1024,8 @@ Imported read_geojson(std::string_view text, const std::string& src, const Impor
             if (gt == "Polygon") {
                 ob.polygon = from_ring(c, where);
             } else if (gt == "Point" && c.is_array() && c.size() >= 2) {
-                ob.lon_rad = deg2rad(jcoord(c[0], where, "lon"));
-                ob.lat_rad = deg2rad(jcoord(c[1], where, "lat"));
+                ob.lon_rad = lon_rad_of(jcoord(c[0], where, "lon"), where, "lon");
+                ob.lat_rad = lat_rad_of(jcoord(c[1], where, "lat"), where, "lat");
                 opt_from(p, "radius_m", ob.radius_m, where);
                 if (!ob.radius_m) throw core::DataError(where, "point obstacle without radius_m");
             } else {

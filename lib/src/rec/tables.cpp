@@ -85,6 +85,8 @@ const std::vector<std::string_view> plan_status{"ok", "no_path", "cycle", "dead_
 
 constexpr long double one = scale::one;
 const Range lat_range{-90.0, 90.0};
+/// Longitudes: files may write 180..360 for the western hemisphere (geo/longitude.hpp).
+const Range lon_range{-360.0, 360.0};
 const Range positive{0.0, std::nullopt, true};
 const Range non_negative{0.0, std::nullopt};
 const Range unit_range{0.0, 1.0};
@@ -129,7 +131,7 @@ const Table<Gps>& table<Gps>() {
         {
             fld("t_s", &Gps::t_s, "s", one, "time of validity"),
             fld("lat_deg", &Gps::lat_rad, "deg", deg, "geodetic latitude (WGS-84)", {}, lat_range),
-            fld("lon_deg", &Gps::lon_rad, "deg", deg, "longitude (WGS-84)"),
+            fld("lon_deg", &Gps::lon_rad, "deg", deg, "longitude (WGS-84)", {}, lon_range),
             fld("h_m", &Gps::h_m, "m", one, "height above the WGS-84 ellipsoid"),
             fld("alt_msl_m", &Gps::alt_msl_m, "m", one, "altitude above mean sea level"),
             fld("vn_mps", &Gps::vn_mps, "m/s", one, "velocity north"),
@@ -153,7 +155,7 @@ const Table<Nav>& table<Nav>() {
         {
             fld("t_s", &Nav::t_s, "s", one, "time of validity"),
             fld("lat_deg", &Nav::lat_rad, "deg", deg, "geodetic latitude (WGS-84)", {}, lat_range),
-            fld("lon_deg", &Nav::lon_rad, "deg", deg, "longitude (WGS-84)"),
+            fld("lon_deg", &Nav::lon_rad, "deg", deg, "longitude (WGS-84)", {}, lon_range),
             fld("h_m", &Nav::h_m, "m", one, "height above the WGS-84 ellipsoid"),
             fld("vn_mps", &Nav::vn_mps, "m/s", one, "velocity north"),
             fld("ve_mps", &Nav::ve_mps, "m/s", one, "velocity east"),
@@ -195,8 +197,8 @@ const Table<Mission>& table<Mission>() {
             fld("name", &Mission::name, "", one, "mission name"),
             fld("lat_min_deg", &Mission::lat_min_rad, "deg", deg, "envelope south bound", {}, lat_range),
             fld("lat_max_deg", &Mission::lat_max_rad, "deg", deg, "envelope north bound", {}, lat_range),
-            fld("lon_min_deg", &Mission::lon_min_rad, "deg", deg, "envelope west bound; the envelope runs east to lon_max_deg, across 180 deg when lon_min_deg > lon_max_deg"),
-            fld("lon_max_deg", &Mission::lon_max_rad, "deg", deg, "envelope east bound (less than lon_min_deg: the envelope crosses 180 deg)"),
+            fld("lon_min_deg", &Mission::lon_min_rad, "deg", deg, "envelope west bound; the envelope runs east to lon_max_deg, across 180 deg when lon_min_deg > lon_max_deg", {}, lon_range),
+            fld("lon_max_deg", &Mission::lon_max_rad, "deg", deg, "envelope east bound (less than lon_min_deg: the envelope crosses 180 deg)", {}, lon_range),
             fld("alt_min_m", &Mission::alt_min_m, "m", one, "lowest allowed altitude"),
             fld("alt_max_m", &Mission::alt_max_m, "m", one, "highest allowed altitude"),
             fld("alt_ref", &Mission::alt_ref, "", one, "reference of the altitude limits", alt_refs),
@@ -211,7 +213,7 @@ const Table<Waypoint>& table<Waypoint>() {
         {
             fld("seq", &Waypoint::seq, "", one, "sequence number, 0 = home", {}, non_negative),
             fld("lat_deg", &Waypoint::lat_rad, "deg", deg, "geodetic latitude (WGS-84)", {}, lat_range),
-            fld("lon_deg", &Waypoint::lon_rad, "deg", deg, "longitude (WGS-84)"),
+            fld("lon_deg", &Waypoint::lon_rad, "deg", deg, "longitude (WGS-84)", {}, lon_range),
             fld("alt_m", &Waypoint::alt_m, "m", one, "altitude relative to alt_ref"),
             fld("alt_ref", &Waypoint::alt_ref, "", one, "altitude reference (default home)",
                 alt_refs),
@@ -234,7 +236,7 @@ const Table<Obstacle>& table<Obstacle>() {
             fld("polygon_deg", &Obstacle::polygon, "deg", deg, "vertices [[lat, lon], ...]"),
             fld("lat_deg", &Obstacle::lat_rad, "deg", deg, "centre latitude of a point obstacle",
                 {}, lat_range),
-            fld("lon_deg", &Obstacle::lon_rad, "deg", deg, "centre longitude of a point obstacle"),
+            fld("lon_deg", &Obstacle::lon_rad, "deg", deg, "centre longitude of a point obstacle", {}, lon_range),
             fld("radius_m", &Obstacle::radius_m, "m", one, "radius of a point obstacle", {}, non_negative),
             fld("bottom_m", &Obstacle::bottom_m, "m", one, "lower extent, relative to home"),
             fld("top_m", &Obstacle::top_m, "m", one, "upper extent, relative to home"),
@@ -251,8 +253,8 @@ const Table<Nofly>& table<Nofly>() {
             fld("polygon_deg", &Nofly::polygon, "deg", deg, "vertices [[lat, lon], ...]"),
             fld("lat_min_deg", &Nofly::lat_min_rad, "deg", deg, "box south bound", {}, lat_range),
             fld("lat_max_deg", &Nofly::lat_max_rad, "deg", deg, "box north bound", {}, lat_range),
-            fld("lon_min_deg", &Nofly::lon_min_rad, "deg", deg, "box west bound; the box runs east to lon_max_deg, across 180 deg when lon_min_deg > lon_max_deg"),
-            fld("lon_max_deg", &Nofly::lon_max_rad, "deg", deg, "box east bound (less than lon_min_deg: the box crosses 180 deg)"),
+            fld("lon_min_deg", &Nofly::lon_min_rad, "deg", deg, "box west bound; the box runs east to lon_max_deg, across 180 deg when lon_min_deg > lon_max_deg", {}, lon_range),
+            fld("lon_max_deg", &Nofly::lon_max_rad, "deg", deg, "box east bound (less than lon_min_deg: the box crosses 180 deg)", {}, lon_range),
             fld("bottom_m", &Nofly::bottom_m, "m", one, "lower extent, relative to home"),
             fld("top_m", &Nofly::top_m, "m", one, "upper extent, relative to home"),
             fld("threat", &Nofly::threat, "1", one, "cost added per cell crossed", {}, non_negative),
@@ -296,7 +298,7 @@ const Table<Segment>& table<Segment>() {
             fld("to_h_m", &Segment::to_h_m, "m", one, "climb or descend to this ellipsoidal height"),
             fld("t_s", &Segment::t_s, "s", one, "start: time of the first sample"),
             fld("lat_deg", &Segment::lat_rad, "deg", deg, "start: latitude", {}, lat_range),
-            fld("lon_deg", &Segment::lon_rad, "deg", deg, "start: longitude"),
+            fld("lon_deg", &Segment::lon_rad, "deg", deg, "start: longitude", {}, lon_range),
             fld("h_m", &Segment::h_m, "m", one, "start: ellipsoidal height"),
             fld("yaw_deg", &Segment::yaw_rad, "deg", deg, "start: heading"),
         });
@@ -386,7 +388,7 @@ const Table<VehicleEvent>& table<VehicleEvent>() {
             fld("event", &VehicleEvent::event, "", one, "what happened", vehicle_events),
             fld("mode", &VehicleEvent::mode, "", one, "flight mode after it", vehicle_modes),
             fld("lat_deg", &VehicleEvent::lat_rad, "deg", deg, "latitude", {}, lat_range),
-            fld("lon_deg", &VehicleEvent::lon_rad, "deg", deg, "longitude"),
+            fld("lon_deg", &VehicleEvent::lon_rad, "deg", deg, "longitude", {}, lon_range),
             fld("alt_m", &VehicleEvent::alt_m, "m", one, "altitude above mean sea level"),
             fld("seq", &VehicleEvent::seq, "", one, "mission item concerned", {}, non_negative),
             fld("count", &VehicleEvent::count, "", one, "items received", {}, non_negative),
@@ -404,7 +406,7 @@ const Table<Rally>& table<Rally>() {
         {
             fld("seq", &Rally::seq, "", one, "order among the rally points, from 0", {}, non_negative),
             fld("lat_deg", &Rally::lat_rad, "deg", deg, "geodetic latitude (WGS-84)", {}, lat_range),
-            fld("lon_deg", &Rally::lon_rad, "deg", deg, "longitude (WGS-84)"),
+            fld("lon_deg", &Rally::lon_rad, "deg", deg, "longitude (WGS-84)", {}, lon_range),
             fld("alt_m", &Rally::alt_m, "m", one, "altitude relative to alt_ref"),
             fld("alt_ref", &Rally::alt_ref, "", one, "altitude reference (default home)", alt_refs),
             fld("name", &Rally::name, "", one, "label of the rally point"),

@@ -61,7 +61,7 @@ T random_record(std::mt19937_64& rng) {
                     if (f.info.name.find("lat") != std::string_view::npos) return u(rng) * M_PI / 2;
                     if (f.info.max_wire) {
                         const double lo = f.info.min_wire.value_or(-*f.info.max_wire);
-                        return lo + (u(rng) + 1) / 2 * (*f.info.max_wire - lo);
+                        return (lo + (u(rng) + 1) / 2 * (*f.info.max_wire - lo)) * double(f.info.si_per_wire);
                     }
                     double v = std::pow(10.0, ex(rng)) * (f.info.min_wire ? 1.0 : (rng() % 2 ? 1.0 : -1.0));
                     if (f.info.exclusive_min && v == 0) v = 1;
@@ -284,6 +284,10 @@ TEST_CASE("bad input is reported with source, line and field", "[records][errors
           ":1: field \"t_s\": appears twice");
     CHECK(error_of("{\"type\":\"gps\",\"t_s\":1,\"lat_deg\":91,\"lon_deg\":0,\"h_m\":0}\n") ==
           ":1: field \"lat_deg\": 91 is above the allowed maximum 90");
+    CHECK(error_of("{\"type\":\"gps\",\"t_s\":1,\"lat_deg\":1,\"lon_deg\":-1e18,\"h_m\":0}\n") ==
+          ":1: field \"lon_deg\": -1e18 is below the allowed minimum -360");
+    CHECK(error_of("{\"type\":\"nofly\",\"polygon_deg\":[[1,2],[1,400],[2,2]]}\n") ==
+          ":1: field \"polygon_deg\": longitude 400 is outside [-360, 360]");
     CHECK(error_of("{\"type\":\"gps\",\"t_s\":1,\"lat_deg\":1,\"lon_deg\":0,\"h_m\":0,\"fix\":\"great\"}\n") ==
           ":1: field \"fix\": \"great\" is not one of none, 2d, 3d, dgps, rtk_float, rtk_fixed");
     CHECK(error_of("{\"type\":\"imu\"," + imu_json + ",\"fz_mps2\":1e999}\n") ==

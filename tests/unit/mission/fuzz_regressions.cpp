@@ -69,3 +69,67 @@ TEST_CASE("fuzz: a .plan exclusion circle needs a centre and a positive radius")
     REQUIRE(ok.doc.obstacles.size() == 1);
     CHECK(*ok.doc.obstacles[0].radius_m == 12.5);
 }
+
+TEST_CASE("fuzz: coordinates beyond [-90, 90] / [-360, 360] deg are data errors in every format") {
+    // fuzz_mission_thesis (CI smoke, 2026-12-21): an envelope west bound of 1.87e18 deg imported
+    // (its width, computed in radians, passed the 180 deg check), but the export wrote the radian
+    // value back as another huge degree number, whose width did not: the round trip broke. No
+    // longitude that large means anything, and converting it keeps no digit after the point.
+    CHECK_THROWS_MATCHES(
+        mission::import_mission("10 8.56 0 1874577777777784576\n0 5 8 10 none\n", Interchange::thesis, "t.mission"),
+        core::DataError,
+        Catch::Message("t.mission:1: field \"lower longitude\": longitude 1874577777777784576 deg outside [-360, 360]"));
+    CHECK_THROWS_WITH(mission::import_mission("48 9 47 8\n0 47.5 361 0 none\n", Interchange::thesis, "t"),
+                      Catch::Contains("t:2: field \"longitude\": longitude 361 deg outside [-360, 360]"));
+    CHECK_THROWS_WITH(mission::import_mission("48 9 47 8\n0 -90.5 8 0 none\n", Interchange::thesis, "t"),
+                      Catch::Contains("t:2: field \"latitude\": latitude -90.5 deg outside [-90, 90]"));
+    // 180..360 is the western hemisphere and still reads.
+    CHECK_NOTHROW(mission::import_mission("48 200 47 199\n0 47.5 199.5 0 none\n", Interchange::thesis, "t"));
+    const std::string wpl = "QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t47\t8\t0\t1\n"
+                            "1\t0\t3\t16\t0\t0\t0\t0\t47\t-400\t10\t1\n";
+    CHECK_THROWS_WITH(mission::import_mission(wpl, Interchange::wpl, "w"),
+                      Catch::Contains("w:3: field \"lon\": longitude -400 deg outside [-360, 360]"));
+    CHECK_THROWS_WITH(mission::import_mission(
+                          R"({"fileType":"Plan","mission":{"plannedHomePosition":[95,8,0],"items":[]}})", Interchange::plan, "p"),
+                      Catch::Contains("p: field \"plannedHomePosition\": latitude 95 deg outside [-90, 90]"));
+    CHECK_THROWS_WITH(mission::import_mission(
+                          R"({"type":"FeatureCollection","features":[{"type":"Feature","geometry":{"type":"Point","coordinates":[1e5,47]},"properties":{}}]})",
+                          Interchange::geojson, "g"),
+                      Catch::Contains("field \"lon\": longitude 1e+05 deg outside [-360, 360]"));
+}
+
+TEST_CASE("fuzz: a way-point or home without an altitude is a data error, not a NaN altitude") {
+    // fuzz_mission_plan (2026-12-21): "params" [0,0,0,0,0,0,null] imported with altitude NaN,
+    // which the WPL export wrote as "nan" and could not read again.
+    const std::string item = R"({"type":"SimpleItem","command":16,"frame":3,"params":[0,0,0,0,47,8,null]})";
+    CHECK_THROWS_MATCHES(
+        mission::import_mission(R"({"fileType":"Plan","mission":{"plannedHomePosition":[47,8,0],"items":[)" + item + "]}}",
+                                Interchange::plan, "p.plan"),
+        core::DataError, Catch::Message("p.plan: mission item 1: field \"alt\": expected a number, got nan"));
+    CHECK_THROWS_WITH(mission::import_mission(R"({"fileType":"Plan","mission":{"plannedHomePosition":[47,8,null],"items":[]}})",
+                                              Interchange::plan, "p.plan"),
+                      Catch::Contains("p.plan: field \"plannedHomePosition\": altitude: expected a number, got nan"));
+    CHECK_THROWS_WITH(mission::import_mission("QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t47\t8\t0\t1\n"
+                                              "1\t0\t3\t16\t0\t0\t0\t0\t47\t8\tnan\t1\n",
+                                              Interchange::wpl, "w"),
+                      Catch::Contains("w:3: field \"alt\""));
+    // RTL has no position or altitude of its own: null stays allowed there.
+    CHECK_NOTHROW(mission::import_mission(
+        R"({"fileType":"Plan","mission":{"plannedHomePosition":[47,8,0],"items":[{"type":"SimpleItem","command":20,"frame":2,"params":[0,0,0,0,0,0,null]}]}})",
+        Interchange::plan, "p.plan"));
+}
+
+TEST_CASE("fuzz: an envelope polygon of fewer than 3 vertices is a data error, not a +-1e9 rad box") {
+    // fuzz_mission_plan (2026-12-21): an empty inclusion polygon set the envelope from the
+    // bounding-box search's start values; the export wrote latitude 5.7e10 deg.
+    CHECK_THROWS_MATCHES(
+        mission::import_mission(R"({"fileType":"Plan","geoFence":{"polygons":[{"inclusion":true,"polygon":[]}],"version":2},)"
+                                R"("mission":{"plannedHomePosition":[47,8,0],"items":[]}})",
+                                Interchange::plan, "p.plan"),
+        core::DataError, Catch::Message("p.plan: geoFence polygon 1: envelope polygon with 0 vertices (need 3 or more)"));
+    CHECK_THROWS_WITH(
+        mission::import_mission(R"({"type":"FeatureCollection","features":[{"type":"Feature","geometry":{"type":"Polygon",)"
+                                R"("coordinates":[[[8,47],[8.1,47]]]},"properties":{"kind":"envelope"}}]})",
+                                Interchange::geojson, "g"),
+        Catch::Contains("envelope polygon with 2 vertices (need 3 or more)"));
+}
