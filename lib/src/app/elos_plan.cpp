@@ -198,8 +198,10 @@ private:
         s.clearance_m = opt_.clearance_m;
         s.max_cells = opt_.max_cells;
         if (m.mission) {
-            s.alt_min_m = m.mission->alt_min_m;
-            s.alt_max_m = m.mission->alt_max_m;
+            // The limits in the mission's alt_ref, the grid's altitudes above home.
+            const std::string what = m.where + ": mission";
+            if (m.mission->alt_min_m) s.alt_min_m = mission::above_home_m(*m.mission->alt_min_m, m.mission->alt_ref, *wps[0], what);
+            if (m.mission->alt_max_m) s.alt_max_m = mission::above_home_m(*m.mission->alt_max_m, m.mission->alt_ref, *wps[0], what);
         }
         return s;
     }
@@ -231,13 +233,20 @@ private:
                 w.seq = seq++;
                 new_wps.push_back(Item{std::move(w), {}, io::Format::jsonl});
             };
+            // Altitudes above home (the layers', floor's and obstacles' reference): an amsl or
+            // ellipsoid way-point through home's own altitude in that reference (mission::above_home_m).
+            std::vector<double> rel_m;
+            for (const auto* w : wps) {
+                rel_m.push_back(mission::above_home_m(w->alt_m, w->alt_ref, *wps[0],
+                                                      fmt::format("{}: {}: waypoint {}", m.where, mname, w->seq)));
+            }
             push_wp(*wps[0]);
             for (std::size_t k = 0; k + 1 < wps.size(); ++k) {
                 const rec::Waypoint& a = *wps[k];
                 const rec::Waypoint& b = *wps[k + 1];
                 const std::int64_t from_seq = seq - 1;
-                const auto ca = geo.cell_of({a.lat_rad, a.lon_rad}, a.alt_m);
-                const auto cb = geo.cell_of({b.lat_rad, b.lon_rad}, b.alt_m);
+                const auto ca = geo.cell_of({a.lat_rad, a.lon_rad}, rel_m[k]);
+                const auto cb = geo.cell_of({b.lat_rad, b.lon_rad}, rel_m[k + 1]);
                 plan::PlanResult r;
                 std::string why;
                 if (!ca || !cb) {
@@ -262,13 +271,17 @@ private:
                     for (std::size_t i = 1; i < t.size(); ++i)
                         s_m[i] = s_m[i - 1] + opt_.cell_m * std::hypot(double(t[i].x - t[i - 1].x), double(t[i].y - t[i - 1].y));
                     const double total = s_m.empty() ? 0.0 : s_m.back();
+                    // Written in the first way-point's alt_ref (home's altitude in it added back).
+                    const double a_ref_m = *mission::home_alt_in_m(a.alt_ref, *wps[0]);
                     for (std::size_t i = 1; i + 1 < t.size(); ++i) {
                         const plan::GeoPoint g = geo.centre_of(t[i]);
                         rec::Waypoint w;
                         w.lat_rad = g.lat_rad;
                         w.lon_rad = g.lon_rad;
-                        w.alt_m = opt_.dim == 3 ? geo.altitude_of(t[i].z)
-                                                : a.alt_m + (total > 0.0 ? (b.alt_m - a.alt_m) * s_m[i] / total : 0.0);
+                        const double above_m =
+                            opt_.dim == 3 ? geo.altitude_of(t[i].z)
+                                          : rel_m[k] + (total > 0.0 ? (rel_m[k + 1] - rel_m[k]) * s_m[i] / total : 0.0);
+                        w.alt_m = above_m + a_ref_m;
                         w.alt_ref = a.alt_ref;
                         w.speed_mps = b.speed_mps;
                         w.inserted = true;

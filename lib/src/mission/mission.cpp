@@ -267,6 +267,23 @@ static void remove_by_key(std::vector<T>& v, const std::string& key, const char*
 void remove_obstacle(Document& d, const std::string& key) { remove_by_key(d.obstacles, key, "obstacle"); }
 void remove_nofly(Document& d, const std::string& key) { remove_by_key(d.noflies, key, "nofly"); }
 
+std::optional<double> home_alt_in_m(const std::optional<std::string>& ref, const rec::Waypoint& home) {
+    const std::string r = ref.value_or("home");
+    if (r == "home") return 0.0;
+    if (home.alt_ref.value_or("home") == r) return home.alt_m;
+    return std::nullopt;
+}
+
+double above_home_m(double alt_m, const std::optional<std::string>& ref, const rec::Waypoint& home,
+                    const std::string& what) {
+    if (const auto h = home_alt_in_m(ref, home)) return alt_m - *h;
+    const std::string r = ref.value_or("home"), hr = home.alt_ref.value_or("home");
+    throw core::DataError(what, "alt_ref " + r + " cannot be related to home: home (waypoint 0) has alt_ref " + hr +
+                                    (hr == "home" ? ", so no " + r + " altitude of its own"
+                                                  : " (" + hr + " and " + r + " heights differ by the geoid, which ohby does not model)") +
+                                    "; give home in " + r + " (mission-edit modify 0 --alt-m ALT --alt-ref " + r + ")");
+}
+
 double leg_length_m(const rec::Waypoint& a, const rec::Waypoint& b) {
     const geo::LocalNed f({a.lat_rad, a.lon_rad, 0.0});
     const Vec2 h = ne(f, b.lat_rad, b.lon_rad);
@@ -373,11 +390,24 @@ Validation validate(const Document& d, const ValidateOptions& o) {
         }
         blocks.push_back(std::move(b));
     }
+    // Altitudes above home (alt_ref amsl or ellipsoid through home's own altitude): the limits,
+    // obstacle extents and leg lengths below compare those. One that cannot be related to home is
+    // a finding and is taken as given.
+    auto rel = [&](double alt_m, const std::optional<std::string>& ref, const std::string& what) {
+        try {
+            return above_home_m(alt_m, ref, home, what);
+        } catch (const core::DataError& e) {
+            find(what, std::string(e.what()).substr(what.size() + 2));  // the message without "what: "
+            return alt_m;
+        }
+    };
+    std::vector<double> alt;
+    for (std::size_t i = 0; i < d.waypoints.size(); ++i) alt.push_back(rel(d.waypoints[i].alt_m, d.waypoints[i].alt_ref, wname(i)));
     std::vector<Vec2> pts;
     for (const auto& w : d.waypoints) pts.push_back(ne(f, w.lat_rad, w.lon_rad));
     for (std::size_t i = 0; i < d.waypoints.size(); ++i) {
         for (const auto& b : blocks) {
-            if (b.region.contains(pts[i]) && b.blocks_alt(d.waypoints[i].alt_m)) find(wname(i), "inside " + b.name);
+            if (b.region.contains(pts[i]) && b.blocks_alt(alt[i])) find(wname(i), "inside " + b.name);
         }
     }
     // A rally point is where the vehicle goes down or holds: inside a blocked region at its
@@ -386,19 +416,24 @@ Validation validate(const Document& d, const ValidateOptions& o) {
         const auto& r = d.rallies[i];
         const Vec2 p = ne(f, r.lat_rad, r.lon_rad);
         for (const auto& b : blocks) {
-            if (b.region.contains(p) && b.blocks_alt(r.alt_m)) find(rname(i), "inside " + b.name);
+            if (b.region.contains(p) && b.blocks_alt(rel(r.alt_m, r.alt_ref, rname(i)))) find(rname(i), "inside " + b.name);
         }
     }
 
     // Altitude limits (options override the mission's); home is exempt, and land from the floor.
     const double inf = std::numeric_limits<double>::infinity();
-    const double lo = o.alt_min_m ? *o.alt_min_m : (m && m->alt_min_m ? *m->alt_min_m : -inf);
-    const double hi = o.alt_max_m ? *o.alt_max_m : (m && m->alt_max_m ? *m->alt_max_m : inf);
+    // The mission's limits are in its own alt_ref; the options' (and the messages) above home.
+    const double lo = o.alt_min_m ? *o.alt_min_m : (m && m->alt_min_m ? rel(*m->alt_min_m, m->alt_ref, "mission") : -inf);
+    const double hi = o.alt_max_m ? *o.alt_max_m : (m && m->alt_max_m ? rel(*m->alt_max_m, m->alt_ref, "mission") : inf);
+    auto given = [&](std::size_t i) {
+        const auto& w = d.waypoints[i];
+        return w.alt_ref.value_or("home") == "home" ? "" : " (" + num(w.alt_m) + " m " + *w.alt_ref + ")";
+    };
     for (std::size_t i = 1; i < d.waypoints.size(); ++i) {
         const auto& w = d.waypoints[i];
         const bool landing = w.task && *w.task == "land";  // a landing ends on the ground
-        if (w.alt_m < lo && !landing) find(wname(i), "altitude " + num(w.alt_m) + " m below the lowest allowed " + num(lo) + " m");
-        if (w.alt_m > hi) find(wname(i), "altitude " + num(w.alt_m) + " m above the highest allowed " + num(hi) + " m");
+        if (alt[i] < lo && !landing) find(wname(i), "altitude " + num(alt[i]) + " m" + given(i) + " below the lowest allowed " + num(lo) + " m");
+        if (alt[i] > hi) find(wname(i), "altitude " + num(alt[i]) + " m" + given(i) + " above the highest allowed " + num(hi) + " m");
     }
 
     // Consecutive duplicates, legs through blocked regions, distance and time.
@@ -406,18 +441,18 @@ Validation validate(const Document& d, const ValidateOptions& o) {
         const auto& a = d.waypoints[i - 1];
         const auto& b = d.waypoints[i];
         const std::string leg = "leg " + std::to_string(i - 1) + "-" + std::to_string(i);
-        if (a.lat_rad == b.lat_rad && a.lon_rad == b.lon_rad && a.alt_m == b.alt_m) {
+        if (a.lat_rad == b.lat_rad && a.lon_rad == b.lon_rad && alt[i - 1] == alt[i]) {
             find(wname(i), "same position as waypoint " + std::to_string(i - 1));
         }
         for (const auto& blk : blocks) {
-            const double low = std::min(a.alt_m, b.alt_m), high = std::max(a.alt_m, b.alt_m);
+            const double low = std::min(alt[i - 1], alt[i]), high = std::max(alt[i - 1], alt[i]);
             const bool vert = (!blk.top_m || low <= *blk.top_m) && (!blk.bottom_m || high >= *blk.bottom_m);
             if (vert && !blk.region.contains(pts[i - 1]) && !blk.region.contains(pts[i]) &&
                 blk.region.crossed_by(pts[i - 1], pts[i])) {
                 find(leg, "crosses " + blk.name + " (run solve to insert turn way-points)");
             }
         }
-        v.distance_m += std::hypot((pts[i] - pts[i - 1]).norm(), b.alt_m - a.alt_m);
+        v.distance_m += std::hypot((pts[i] - pts[i - 1]).norm(), alt[i] - alt[i - 1]);
     }
     if (!(o.speed_mps > 0)) throw core::UsageError("--speed-mps must be positive, got " + num(o.speed_mps));
     v.time_s = v.distance_m / o.speed_mps;

@@ -298,3 +298,66 @@ TEST_CASE("rally points: added in order, removed with renumbering, validated lik
     d.rallies[2].seq = 9;
     CHECK(has_finding(mission::validate(d), "rally 9", "out of sequence"));
 }
+
+TEST_CASE("altitudes above home: amsl and ellipsoid through home's own altitude, else refused") {
+    rec::Waypoint home = at_ne(0, 0, 488);
+    home.alt_ref = "amsl";
+    CHECK(*mission::home_alt_in_m(std::nullopt, home) == 0.0);
+    CHECK(*mission::home_alt_in_m(std::string("home"), home) == 0.0);
+    CHECK(*mission::home_alt_in_m(std::string("amsl"), home) == 488.0);
+    CHECK_FALSE(mission::home_alt_in_m(std::string("ellipsoid"), home));  // the geoid is not modelled
+    CHECK(mission::above_home_m(538, std::string("amsl"), home, "w") == 50.0);
+    CHECK(mission::above_home_m(488, home.alt_ref, home, "w") == 0.0);  // home itself
+    CHECK(mission::above_home_m(50, std::nullopt, home, "w") == 50.0);
+    CHECK_THROWS_MATCHES(mission::above_home_m(540, std::string("ellipsoid"), home, "waypoint 3"), core::DataError,
+                         Catch::Message("waypoint 3: alt_ref ellipsoid cannot be related to home: home (waypoint 0) has "
+                                        "alt_ref amsl (amsl and ellipsoid heights differ by the geoid, which ohby does not "
+                                        "model); give home in ellipsoid (mission-edit modify 0 --alt-m ALT --alt-ref ellipsoid)"));
+    rec::Waypoint rel_home = at_ne(0, 0, 0);
+    CHECK_THROWS_WITH(mission::above_home_m(538, std::string("amsl"), rel_home, "w"),
+                      Catch::Contains("home (waypoint 0) has alt_ref home, so no amsl altitude of its own"));
+}
+
+TEST_CASE("validate: limits, obstacle extents and distance compare altitudes above home") {
+    // A QGroundControl plan's home is AMSL (plannedHomePosition); its items relative to home.
+    rec::Waypoint home = at_ne(0, 0, 488);
+    home.alt_ref = "amsl";
+    mission::Document d = mission::make_new("t", home);
+    d.mission->alt_max_m = 100;
+    mission::add(d, at_ne(300, 0, 50));
+    rec::Waypoint high = at_ne(300, 400, 538);  // 50 m above home, given AMSL
+    high.alt_ref = "amsl";
+    mission::add(d, high);
+    mission::Validation v = mission::validate(d, {});
+    std::string all;
+    for (const auto& x : v.findings) all += x.where + ": " + x.what + "\n";
+    INFO(all);
+    CHECK(v.findings.empty());
+    // 50 m up, 300 m north, 400 m east: not 438 m down from 488 and 488 up again.
+    CHECK(v.distance_m == Approx(std::hypot(300.0, 50.0) + 400.0).epsilon(1e-6));
+
+    // The mission's limits in its own alt_ref: 520 m AMSL is 32 m above home.
+    d.mission->alt_max_m = 520;
+    d.mission->alt_ref = "amsl";
+    v = mission::validate(d, {});
+    CHECK(has_finding(v, "waypoint 1", "altitude 50 m above the highest allowed 32 m"));
+    CHECK(has_finding(v, "waypoint 2", "altitude 50 m (538 m amsl) above the highest allowed 32 m"));
+
+    // An obstacle from 40 to 60 m above home blocks the AMSL way-point at 538 m.
+    d.mission->alt_max_m.reset();
+    rec::Obstacle ob;
+    ob.lat_rad = d.waypoints[2].lat_rad;
+    ob.lon_rad = d.waypoints[2].lon_rad;
+    ob.radius_m = 10;
+    ob.bottom_m = 40;
+    ob.top_m = 60;
+    d.obstacles.push_back(ob);
+    v = mission::validate(d, {});
+    CHECK(has_finding(v, "waypoint 2", "inside obstacle 0"));
+    d.obstacles.clear();
+
+    // Unrelatable: an ellipsoidal height with an AMSL home is a finding, and taken as given.
+    d.waypoints[2].alt_ref = "ellipsoid";
+    v = mission::validate(d, {});
+    CHECK(has_finding(v, "waypoint 2", "alt_ref ellipsoid cannot be related to home"));
+}

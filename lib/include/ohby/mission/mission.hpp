@@ -118,8 +118,21 @@ Validation validate(const Document& d, const ValidateOptions& o = {});
 std::vector<rec::Waypoint> lawnmower(const std::vector<rec::LatLon>& area, double spacing_m, double heading_rad,
                                      double alt_m);
 
+/// The altitude of home in the altitude reference `ref` ("home", "amsl" or "ellipsoid"; unset is
+/// "home") [m]: 0 in "home"; home's own alt_m when home (way-point 0) is given in `ref`; nullopt
+/// when home is given in another reference, since AMSL and ellipsoidal heights differ by the geoid
+/// height, which ohby does not model (docs/mission-edit.md, ALTITUDES).
+std::optional<double> home_alt_in_m(const std::optional<std::string>& ref, const rec::Waypoint& home);
+
+/// An altitude `alt_m` in reference `ref` as the height above home that the planner's layers, the
+/// altitude limits and obstacle extents use: alt_m - home_alt_in_m(ref, home) [m]. Home itself,
+/// given in AMSL, is at 0. Throws core::DataError(what, ...) when home gives no altitude in `ref`.
+double above_home_m(double alt_m, const std::optional<std::string>& ref, const rec::Waypoint& home,
+                    const std::string& what);
+
 /// Great-circle-free local distance between two way-points: horizontal in the NED tangent plane
-/// at `a` plus the altitude difference, as a 3D length [m].
+/// at `a` plus the altitude difference (both altitudes taken as given: one reference), as a 3D
+/// length [m].
 double leg_length_m(const rec::Waypoint& a, const rec::Waypoint& b);
 
 }  // namespace ohby::mission
