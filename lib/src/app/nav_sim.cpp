@@ -101,8 +101,15 @@ sim::Motion read_motion(const NavSimOptions& opt, const cli::Common& common, cor
                     p.loiter_turns = 1.0;
                     report.warn(fmt::format("{}: an unlimited loiter is flown as one turn", where));
                 }
-            } else if (task == "land" || task == "rtl" || task == "search_area" || task == "search_building" ||
-                       task == "locate_window") {
+            } else if (task == "land") {
+                p.land = true;  // NAV_LAND: there at the height it has, then straight down to alt_m
+            } else if (task == "rtl") {
+                // NAV_RETURN_TO_LAUNCH (which has no position of its own: docs/mission-edit.md):
+                // home, at the height it has, then straight down to where it started.
+                if (points.empty()) throw core::DataError(where, "task \"rtl\" on way-point 0: no home to return to");
+                p.llh = points.front().llh;
+                p.land = true;
+            } else if (task == "search_area" || task == "search_building" || task == "locate_window") {
                 report.warn(fmt::format("{}: task \"{}\" is flown as a stop and a hover of hold_s", where, task));
             }
             p.speed_mps = w->speed_mps.value_or(0.0);

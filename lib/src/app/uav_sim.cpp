@@ -478,7 +478,9 @@ private:
             if (!arrived_) {
                 double lat = it.x * 1e-7 * pi / 180.0, lon = it.y * 1e-7 * pi / 180.0;
                 if (it.x == 0 && it.y == 0) lat = lat_, lon = lon_;  // "here" (takeoff, land)
-                const double alt = it.command == MavCmd::nav_land ? 0.0 : item_alt(it);
+                // NAV_LAND: to above the spot at the altitude it has (ArduPilot, PX4), then down.
+                const bool landing = it.command == MavCmd::nav_land;
+                const double alt = landing ? (land_descending_ ? 0.0 : alt_) : item_alt(it);
                 const double accept = it.param2 > 0 && it.command == MavCmd::nav_waypoint ? it.param2 : opt_.acceptance_m;
                 const bool fresh = sense();
                 if ((fresh || !leg_checked_) && !known_.empty()) replan(lat, lon, alt);
@@ -492,6 +494,10 @@ private:
                 }
                 if (mode_ != Mode::active) return;
                 if (!fly_to(lat, lon, alt, dt, accept)) return;
+                if (landing && !land_descending_) {
+                    land_descending_ = true;  // above the spot: straight down next
+                    continue;
+                }
                 arrived_ = true;
                 hold_left_s_ = hold_time(it);
             }
@@ -638,6 +644,7 @@ private:
         leg_checked_ = false;
         ++current_;
         arrived_ = false;
+        land_descending_ = false;
         current_dirty_ = true;
     }
 
@@ -747,6 +754,7 @@ private:
     double hold_left_s_ = 0;
     double speed_mps_ = 0;  ///< cruise speed now: --speed-mps, changed by DO_CHANGE_SPEED [m/s]
     bool rtl_landing_ = false;
+    bool land_descending_ = false;  ///< a NAV_LAND item: above its spot, descending
     bool flew_ = false;
     bool current_dirty_ = true;
     std::vector<plan::Shape> world_;            ///< obstacles of --world (unknown to the mission)

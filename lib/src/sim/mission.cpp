@@ -124,7 +124,7 @@ Motion mission_motion(const std::vector<MissionPoint>& pts, const MissionOptions
         const MissionPoint& w = pts[k];
         const double speed = w.speed_mps > 0.0 ? w.speed_mps : o.speed_mps;
         if (!horizontal(k - 1, k) && m.speed_end_mps() == 0.0) {
-            climb_to(w.llh.h_m, w.where);  // vertical leg, at rest
+            climb_to(w.llh.h_m, w.where);  // vertical leg, at rest (a landing straight down)
             m.hold(w.hold_s);
             continue;
         }
@@ -136,12 +136,12 @@ Motion mission_motion(const std::vector<MissionPoint>& pts, const MissionOptions
             s.speed_mps = speed;
             advance(s);
         }
-        climb_to(w.llh.h_m, w.where);
+        if (!w.land) climb_to(w.llh.h_m, w.where);  // a landing keeps its height until above the spot
         const double u = speed;
         const double remaining = (p[k] - pos).dot(e_in);  // along-track distance left [m]
         const bool last = k + 1 == n;
         const bool loiters = (w.loiter_turns > 0.0 || w.loiter_s > 0.0) && w.loiter_radius_m > 0.0;
-        bool stop = last || w.hold_s > 0.0 || loiters || !horizontal(k, k + 1);
+        bool stop = last || w.land || w.hold_s > 0.0 || loiters || !horizontal(k, k + 1);
         double turn = 0.0, lead = 0.0;
         Segment ts = seg("turn", w.where);
         const double rate = o.turn_rate_radps > 0.0 ? o.turn_rate_radps : core::g0_mps2 * std::tan(o.bank_rad) / u;
@@ -172,8 +172,12 @@ Motion mission_motion(const std::vector<MissionPoint>& pts, const MissionOptions
             // Decelerate from u to rest over the transition: distance u T / 2 (smoothstep mean 1/2).
             hold(std::max(0.0, (remaining - 0.5 * u * o.transition_s) / u));
             Segment h = seg("hover", w.where);
-            h.duration_s = w.hold_s;
+            h.duration_s = w.land ? 0.0 : w.hold_s;
             advance(h);
+            if (w.land) {
+                climb_to(w.llh.h_m, w.where);  // straight down, then at rest on the ground
+                m.hold(w.hold_s);
+            }
             if (loiters) {
                 loiter(w, p[k], last ? Vector2d(p[k] + Vector2d(1.0, 0.0)) : p[k + 1], u);
             }

@@ -104,3 +104,43 @@ TEST_CASE("mission: a loiter way-point is circled, centred on it, for its turns 
         CHECK(closest_end < 0.05);  // and on to the last way-point
     }
 }
+
+TEST_CASE("mission: a landing is flown at height to above its way-point, then straight down", "[sim]") {
+    const geo::Llh home{core::deg2rad(47.0), core::deg2rad(8.0), 400.0};
+    const geo::LocalNed ned(home);
+    auto at = [&](double n, double e, double h) {
+        sim::MissionPoint p;
+        p.llh = ned.ned_to_llh(Eigen::Vector3d(n, e, 0.0));
+        p.llh.h_m = h;
+        p.where = "test";
+        return p;
+    };
+    // Take off to 30 m, fly 300 m north, land 200 m east of there on the ground (400 m), rest 5 s.
+    std::vector<sim::MissionPoint> pts{at(0, 0, 400), at(0, 0, 430), at(300, 0, 430), at(300, 200, 400)};
+    pts[3].land = true;
+    pts[3].hold_s = 5.0;
+    sim::MissionOptions o;
+    o.speed_mps = 10.0;
+    const sim::Motion m = sim::mission_motion(pts, o);
+    sim::TruthGenerator gen(m, 50.0);
+    sim::ImuIncrement inc;
+    const Eigen::Vector3d target = ned.llh_to_ned(pts[3].llh);
+    double lowest_away_m = 1e9, max_horiz_descending_mps = 0.0, rest_s = 0.0;
+    while (!gen.done()) {
+        gen.step(inc);
+        const sim::TruthState& s = gen.state();
+        const Eigen::Vector3d d = ned.llh_to_ned(s.llh) - target;
+        // Anywhere more than 1 m from above the landing spot the vehicle is still at 430 m.
+        if (d.head<2>().norm() > 1.0 && ned.llh_to_ned(s.llh).head<2>().norm() > 1.0) {
+            lowest_away_m = std::min(lowest_away_m, s.llh.h_m);
+        }
+        if (s.v_eb_n.z() > 0.05) max_horiz_descending_mps = std::max(max_horiz_descending_mps, s.v_eb_n.head<2>().norm());
+        if (std::abs(s.llh.h_m - 400.0) < 1e-6 && s.v_eb_n.norm() < 1e-9 && d.head<2>().norm() < 0.05) rest_s += 0.02;
+    }
+    CAPTURE(lowest_away_m, max_horiz_descending_mps, rest_s);
+    CHECK(lowest_away_m == Approx(430.0).margin(1e-3));  // no descent en route
+    CHECK(max_horiz_descending_mps < 1e-6);              // the descent is vertical
+    CHECK(gen.state().llh.h_m == Approx(400.0).margin(1e-6));
+    CHECK((ned.llh_to_ned(gen.state().llh) - target).head<2>().norm() < 0.05);
+    CHECK(rest_s == Approx(5.0).margin(0.1));  // on the ground for hold_s at the end
+}
