@@ -243,9 +243,7 @@ private:
         }
         current_ = first_item();
         speed_mps_ = opt_.speed_mps;
-        detour_.clear();
-        leg_checked_ = false;
-        arrived_ = false;
+        begin_leg();
         hold_left_s_ = 0;
         if (items().empty() && (mode_ == Mode::active)) set_mode(Mode::paused);
         if (mode_ == Mode::complete) set_mode(alt_ > 0 ? Mode::idle : Mode::landed);
@@ -263,7 +261,7 @@ private:
                 last_item_ = c.param2 >= c.param1 && static_cast<std::size_t>(c.param2) < items().size()
                                  ? static_cast<std::uint16_t>(c.param2)
                                  : static_cast<std::uint16_t>(items().size() - 1);
-                arrived_ = false;
+                begin_leg();
                 set_mode(Mode::active);
                 flew_ = true;
                 event("started", EventInfo{static_cast<std::int64_t>(current_), {}, {}, {}, {}});
@@ -295,6 +293,8 @@ private:
             case MavCmd::nav_return_to_launch:
                 set_mode(Mode::rtl);
                 rtl_landing_ = false;
+                detour_.clear();  // the mission leg's; the way home is checked afresh
+                leg_checked_ = false;
                 flew_ = true;
                 event("rtl");
                 return MavResult::accepted;
@@ -304,9 +304,8 @@ private:
 
     bool set_current(std::uint16_t seq) {
         if (seq >= items().size()) return false;
-        detour_.clear();
         current_ = seq;
-        arrived_ = false;
+        begin_leg();
         hold_left_s_ = 0;
         current_dirty_ = true;
         event("current", EventInfo{static_cast<std::int64_t>(seq), {}, {}, {}, {}});
@@ -437,8 +436,8 @@ private:
             case Mode::complete:
             case Mode::landed: v_n_.setZero(); return;
             case Mode::rtl: {
-                if (!rtl_landing_) {
-                    if (!fly_to(home_lat_, home_lon_, alt_, dt, opt_.acceptance_m)) return;
+                if (!rtl_landing_) {  // home at the altitude it has, around what the camera maps
+                    if (!fly_leg_to(home_lat_, home_lon_, alt_, dt, opt_.acceptance_m)) return;
                     rtl_landing_ = true;
                 }
                 if (fly_to(home_lat_, home_lon_, 0.0, dt, 0.0)) {
@@ -461,6 +460,8 @@ private:
                 reached(current_);
                 set_mode(Mode::rtl);
                 rtl_landing_ = false;
+                detour_.clear();
+                leg_checked_ = false;
                 event("rtl");
                 return;
             }
@@ -482,18 +483,7 @@ private:
                 const bool landing = it.command == MavCmd::nav_land;
                 const double alt = landing ? (land_descending_ ? 0.0 : alt_) : item_alt(it);
                 const double accept = it.param2 > 0 && it.command == MavCmd::nav_waypoint ? it.param2 : opt_.acceptance_m;
-                const bool fresh = sense();
-                if ((fresh || !leg_checked_) && !known_.empty()) replan(lat, lon, alt);
-                leg_checked_ = true;
-                if (!detour_.empty()) {  // around a mapped obstacle first (thesis 5.1)
-                    const auto [dlat, dlon, dalt] = detour_.front();
-                    if (!fly_to(dlat, dlon, opt_.replan_3d ? dalt : alt, dt, 0.0)) return;
-                    detour_.pop_front();
-                    event("detour", EventInfo{static_cast<std::int64_t>(current_), {}, {}, {}, {}});
-                    continue;
-                }
-                if (mode_ != Mode::active) return;
-                if (!fly_to(lat, lon, alt, dt, accept)) return;
+                if (!fly_leg_to(lat, lon, alt, dt, accept)) return;
                 if (landing && !land_descending_) {
                     land_descending_ = true;  // above the spot: straight down next
                     continue;
@@ -627,8 +617,8 @@ private:
         out_.writer->write(pr);
         detour_.clear();
         if (!r.ok()) {
+            resume_mode_ = mode_ == Mode::rtl ? Mode::rtl : Mode::active;  // continue goes on home, or on the mission
             set_mode(Mode::paused);
-            resume_mode_ = Mode::active;
             event("blocked", EventInfo{static_cast<std::int64_t>(current_), {}, {}, {}, {}});
             return;
         }
@@ -639,13 +629,38 @@ private:
         event("replanned", EventInfo{static_cast<std::int64_t>(current_), {}, static_cast<std::int64_t>(detour_.size()), {}, {}});
     }
 
-    void advance() {
+    /// Per-leg state back to the start of a leg (a new current item, mission or start).
+    void begin_leg() {
         detour_.clear();
         leg_checked_ = false;
-        ++current_;
         arrived_ = false;
         land_descending_ = false;
         current_dirty_ = true;
+    }
+
+    void advance() {
+        ++current_;
+        begin_leg();
+    }
+
+    /// Flies towards (lat, lon, alt) around what the camera has mapped (thesis 5.1): senses,
+    /// replans the rest of the leg when something new is seen (and at the leg's start), and flies
+    /// the detour's turns first. True on arrival (within accept_m); false when the step is used up
+    /// or a leg that cannot be planned paused the vehicle. The mission's legs and the way home.
+    bool fly_leg_to(double lat, double lon, double alt, double& dt, double accept_m) {
+        const Mode mode = mode_;
+        for (;;) {
+            const bool fresh = sense();
+            if ((fresh || !leg_checked_) && !known_.empty()) replan(lat, lon, alt);
+            leg_checked_ = true;
+            if (mode_ != mode) return false;  // blocked
+            if (detour_.empty()) break;
+            const auto [dlat, dlon, dalt] = detour_.front();
+            if (!fly_to(dlat, dlon, opt_.replan_3d ? dalt : alt, dt, 0.0)) return false;
+            detour_.pop_front();
+            event("detour", EventInfo{static_cast<std::int64_t>(current_), {}, {}, {}, {}});
+        }
+        return fly_to(lat, lon, alt, dt, accept_m);
     }
 
     void reached(std::uint16_t seq) {
