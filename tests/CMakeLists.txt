@@ -21,6 +21,12 @@ foreach(dir IN LISTS unit_dirs)
     if(test_srcs)
       add_executable(test_${mod} ${test_srcs})
       target_link_libraries(test_${mod} PRIVATE ohby_catch_main ohby_all)
+      if(OHBY_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+        # The same GCC 12 false positives in the test sources: <regex>'s std::function
+        # (test_render.cpp) and a std::optional<std::string> copy (test_mission.cpp), 15 in all
+        # in the sanitizer build, none in the normal one.
+        target_compile_options(test_${mod} PRIVATE -Wno-maybe-uninitialized)
+      endif()
       target_compile_definitions(test_${mod} PRIVATE
         OHBY_TEST_DATA="${OHBY_TEST_DATA}" OHBY_SHARED_DATA="${OHBY_SHARED_DATA}"
         OHBY_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schemas")
