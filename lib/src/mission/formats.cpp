@@ -59,27 +59,27 @@ namespace {
 double deg2rad(double deg) { return deg_to_rad(deg); }
 double rad2deg(double rad) { return rad_to_deg(rad); }
 
-/// A latitude read from a file: finite and within [-90, 90] deg, else a data error naming the
-/// source and field. [deg -> rad]
-double lat_rad_of(double deg, const std::string& where, const char* field) {
-    if (!std::isfinite(deg)) throw core::DataError(where, std::string("field \"") + field + "\": expected a number, got " + shortest(deg));
-    if (!(std::abs(deg) <= 90.0)) {
-        throw core::DataError(where, std::string("field \"") + field + "\": latitude " + shortest(deg) +
-                                         " deg outside [-90, 90]");
+/// A coordinate read from a file: finite and within [-limit_deg, limit_deg], else a data error
+/// naming the source and field. [deg -> rad]
+double coord_rad_of(double deg, double limit_deg, const char* kind, const std::string& where, const char* field) {
+    const std::string f = std::string("field \"") + field + "\": ";
+    if (!std::isfinite(deg)) throw core::DataError(where, f + "expected a number, got " + shortest(deg));
+    if (!(std::abs(deg) <= limit_deg)) {
+        throw core::DataError(where, f + kind + " " + shortest(deg) + " deg outside [-" + shortest(limit_deg) + ", " +
+                                         shortest(limit_deg) + "]");
     }
     return deg2rad(deg);
 }
 
-/// A longitude read from a file: finite and within [-360, 360] deg (files may write 180..360 for
-/// the western hemisphere, geo/longitude.hpp), else a data error naming the source and field. A
-/// longitude of 1e18 deg has no meaning, and converting it loses every digit. [deg -> rad]
+/// Latitudes within [-90, 90] deg.
+double lat_rad_of(double deg, const std::string& where, const char* field) {
+    return coord_rad_of(deg, 90.0, "latitude", where, field);
+}
+
+/// Longitudes within [-360, 360] deg: files may write 180..360 for the western hemisphere
+/// (geo/longitude.hpp). A longitude of 1e18 deg has no meaning, and converting it loses every digit.
 double lon_rad_of(double deg, const std::string& where, const char* field) {
-    if (!std::isfinite(deg)) throw core::DataError(where, std::string("field \"") + field + "\": expected a number, got " + shortest(deg));
-    if (!(std::abs(deg) <= 360.0)) {
-        throw core::DataError(where, std::string("field \"") + field + "\": longitude " + shortest(deg) +
-                                         " deg outside [-360, 360]");
-    }
-    return deg2rad(deg);
+    return coord_rad_of(deg, 360.0, "longitude", where, field);
 }
 }  // namespace
 
