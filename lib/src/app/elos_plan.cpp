@@ -203,6 +203,10 @@ private:
             if (m.mission->alt_min_m) s.alt_min_m = mission::above_home_m(*m.mission->alt_min_m, m.mission->alt_ref, *wps[0], what);
             if (m.mission->alt_max_m) s.alt_max_m = mission::above_home_m(*m.mission->alt_max_m, m.mission->alt_ref, *wps[0], what);
         }
+        // Home and landings may lie below alt_min: their columns are the way up and down.
+        for (std::size_t k = 0; k < wps.size(); ++k) {
+            if (k == 0 || wps[k]->task.value_or("") == "land") s.ground_columns.push_back({wps[k]->lat_rad, wps[k]->lon_rad});
+        }
         return s;
     }
 

@@ -336,15 +336,23 @@ Environment build_environment(const EnvSpec& spec, const std::vector<Shape>& sha
     }
     for (std::uint8_t o : occ) env.obstacle_cells += o;
 
-    // Altitude limits (3D): layers reaching below alt_min or above alt_max are no-fly layers.
+    // Altitude limits (3D): layers reaching below alt_min or above alt_max are no-fly layers,
+    // but for the take-off and landing columns below alt_min.
     if (spec.dims == 3 && (spec.alt_min_m || spec.alt_max_m)) {
+        std::vector<std::uint8_t> ground(plane, 0);
+        for (const GeoPoint& p : spec.ground_columns) {
+            if (const auto c = g.cell_of(p, spec.floor_m)) ground[std::size_t(c->x) + std::size_t(w) * std::size_t(c->y)] = 1;
+        }
         for (int z = 0; z < d; ++z) {
             const double lo = spec.floor_m + z * spec.layer_m, hi = lo + spec.layer_m;
-            const bool out = (spec.alt_min_m && lo < *spec.alt_min_m - 1e-9) || (spec.alt_max_m && hi > *spec.alt_max_m + 1e-9);
-            if (!out) continue;
-            for (std::size_t i = plane * std::size_t(z); i < plane * std::size_t(z + 1); ++i) {
-                if (!occ[i]) ++env.limit_cells;
-                occ[i] = 1;
+            const bool below = spec.alt_min_m && lo < *spec.alt_min_m - 1e-9;
+            const bool above = spec.alt_max_m && hi > *spec.alt_max_m + 1e-9;
+            if (!below && !above) continue;
+            for (std::size_t i = 0; i < plane; ++i) {
+                if (!above && ground[i]) continue;
+                const std::size_t k = plane * std::size_t(z) + i;
+                if (!occ[k]) ++env.limit_cells;
+                occ[k] = 1;
             }
         }
     }

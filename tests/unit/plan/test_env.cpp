@@ -245,6 +245,15 @@ TEST_CASE("build_environment: obstacles by layer, clearance, no-fly threat, band
     CHECK_FALSE(env.grid.blocked({0, 0, 2}));
     CHECK_FALSE(env.grid.blocked({0, 0, 9}));
     CHECK(env.grid.blocked({0, 0, 10}));
+    // A take-off or landing column: open below alt_min, not above alt_max; an obstacle still blocks.
+    s.ground_columns = {env.geo.centre_of({3, 2, 0}), env.geo.centre_of({5, 5, 0})};
+    env = build_environment(s, {tower});
+    CHECK_FALSE(env.grid.blocked({3, 2, 0}));
+    CHECK_FALSE(env.grid.blocked({3, 2, 1}));
+    CHECK(env.grid.blocked({3, 2, 10}));
+    CHECK(env.grid.blocked({4, 2, 0}));  // the next column is not open
+    CHECK(env.grid.blocked({5, 5, 0}));  // the tower's column stays blocked
+    s.ground_columns.clear();
 
     // 2D: a shape above the band does not count; a strict zone blocks.
     EnvSpec s2 = box_spec(45.0, 10.0, 0.001, 0.001, 5.0);

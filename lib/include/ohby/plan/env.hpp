@@ -64,6 +64,10 @@ struct EnvSpec {
     double ceiling_m = 120.0;      ///< highest altitude of the grid, rel. home [m]; 2D: band top
     double clearance_m = 0.0;      ///< inflation of every obstacle and zone, all directions [m]
     std::optional<double> alt_min_m, alt_max_m;  ///< 3D: layers reaching outside are blocked [m]
+    /// 3D: the columns of the cells holding these points (home, landings) are not blocked below
+    /// alt_min_m, so that a take-off or a landing passes through those layers there (as
+    /// mission-edit validate exempts home and landings from the lower limit). Obstacles still block.
+    std::vector<GeoPoint> ground_columns;
     std::size_t max_cells = 50'000'000;          ///< refuse larger grids before allocating
 };
 
