@@ -275,8 +275,10 @@ private:
                     for (std::size_t i = 1; i < t.size(); ++i)
                         s_m[i] = s_m[i - 1] + opt_.cell_m * std::hypot(double(t[i].x - t[i - 1].x), double(t[i].y - t[i - 1].y));
                     const double total = s_m.empty() ? 0.0 : s_m.back();
-                    // Written in the first way-point's alt_ref (home's altitude in it added back).
-                    const double a_ref_m = *mission::home_alt_in_m(a.alt_ref, *wps[0]);
+                    // Written in the alt_ref of the way-point they lead to (home's altitude in it
+                    // added back): the turns of the first leg are not in home's own AMSL, which a
+                    // .plan import gives home while its items are relative to home.
+                    const double b_ref_m = *mission::home_alt_in_m(b.alt_ref, *wps[0]);
                     for (std::size_t i = 1; i + 1 < t.size(); ++i) {
                         const plan::GeoPoint g = geo.centre_of(t[i]);
                         rec::Waypoint w;
@@ -285,8 +287,8 @@ private:
                         const double above_m =
                             opt_.dim == 3 ? geo.altitude_of(t[i].z)
                                           : rel_m[k] + (total > 0.0 ? (rel_m[k + 1] - rel_m[k]) * s_m[i] / total : 0.0);
-                        w.alt_m = above_m + a_ref_m;
-                        w.alt_ref = a.alt_ref;
+                        w.alt_m = above_m + b_ref_m;
+                        w.alt_ref = b.alt_ref;
                         w.speed_mps = b.speed_mps;
                         w.inserted = true;
                         push_wp(std::move(w));
@@ -392,7 +394,11 @@ MissionIn mission_from_options(const ElosPlanOptions& opt) {
     std::int64_t seq = 0;
     for (const auto* p : {&opt.start, &opt.target}) {
         const std::vector<double>& v = *p;
-        if (!(v[0] >= -90.0 && v[0] <= 90.0)) throw core::UsageError(fmt::format("latitude {} outside [-90, 90]", v[0]));
+        const char* opt_name = p == &opt.start ? "--start" : "--target";
+        if (!(v[0] >= -90.0 && v[0] <= 90.0)) throw core::UsageError(fmt::format("{}: latitude {} outside [-90, 90]", opt_name, v[0]));
+        if (!(v[1] >= -360.0 && v[1] <= 360.0)) {  // as the readers' longitudes (geo/longitude.hpp)
+            throw core::UsageError(fmt::format("{}: longitude {} outside [-360, 360]", opt_name, v[1]));
+        }
         rec::Waypoint w;
         w.seq = seq++;
         w.lat_rad = core::deg2rad(v[0]);
