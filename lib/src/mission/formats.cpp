@@ -231,7 +231,8 @@ void from_items(const std::vector<Item>& items, Imported& im, const ImportOption
         }
         if (w.task == std::string("none")) w.task.reset();
         if (it.command != mav::nav_return_to_launch && !std::isfinite(it.alt_m)) {
-            // A .plan "params" null or a WPL "nan" in the altitude: no altitude to fly at.
+            // A .plan "params" or "coordinate" null in the altitude: no altitude to fly at (a WPL
+            // "nan" is refused earlier, by number()).
             throw core::DataError(it.where, "field \"alt\": expected a number, got " + shortest(it.alt_m));
         }
         const rec::Waypoint& prev = im.doc.waypoints.back();

@@ -392,17 +392,19 @@ Validation validate(const Document& d, const ValidateOptions& o) {
     }
     // Altitudes above home (alt_ref amsl or ellipsoid through home's own altitude): the limits,
     // obstacle extents and leg lengths below compare those. One that cannot be related to home is
-    // a finding and is taken as given.
-    auto rel = [&](double alt_m, const std::optional<std::string>& ref, const std::string& what) {
+    // one finding; it is then taken as given for the geometry, and left out of the limit checks.
+    auto rel = [&](double alt_m, const std::optional<std::string>& ref, const std::string& what) -> std::optional<double> {
         try {
             return above_home_m(alt_m, ref, home, what);
         } catch (const core::DataError& e) {
             find(what, std::string(e.what()).substr(what.size() + 2));  // the message without "what: "
-            return alt_m;
+            return std::nullopt;
         }
     };
+    std::vector<std::optional<double>> alt_rel;
+    for (std::size_t i = 0; i < d.waypoints.size(); ++i) alt_rel.push_back(rel(d.waypoints[i].alt_m, d.waypoints[i].alt_ref, wname(i)));
     std::vector<double> alt;
-    for (std::size_t i = 0; i < d.waypoints.size(); ++i) alt.push_back(rel(d.waypoints[i].alt_m, d.waypoints[i].alt_ref, wname(i)));
+    for (std::size_t i = 0; i < d.waypoints.size(); ++i) alt.push_back(alt_rel[i].value_or(d.waypoints[i].alt_m));
     std::vector<Vec2> pts;
     for (const auto& w : d.waypoints) pts.push_back(ne(f, w.lat_rad, w.lon_rad));
     for (std::size_t i = 0; i < d.waypoints.size(); ++i) {
@@ -414,26 +416,44 @@ Validation validate(const Document& d, const ValidateOptions& o) {
     // altitude it is unreachable (bottom/top, like the altitudes, relative to home).
     for (std::size_t i = 0; i < d.rallies.size(); ++i) {
         const auto& r = d.rallies[i];
+        const double a = rel(r.alt_m, r.alt_ref, rname(i)).value_or(r.alt_m);
         const Vec2 p = ne(f, r.lat_rad, r.lon_rad);
         for (const auto& b : blocks) {
-            if (b.region.contains(p) && b.blocks_alt(rel(r.alt_m, r.alt_ref, rname(i)))) find(rname(i), "inside " + b.name);
+            if (b.region.contains(p) && b.blocks_alt(a)) find(rname(i), "inside " + b.name);
         }
     }
 
     // Altitude limits (options override the mission's); home is exempt, and land from the floor.
-    const double inf = std::numeric_limits<double>::infinity();
-    // The mission's limits are in its own alt_ref; the options' (and the messages) above home.
-    const double lo = o.alt_min_m ? *o.alt_min_m : (m && m->alt_min_m ? rel(*m->alt_min_m, m->alt_ref, "mission") : -inf);
-    const double hi = o.alt_max_m ? *o.alt_max_m : (m && m->alt_max_m ? rel(*m->alt_max_m, m->alt_ref, "mission") : inf);
+    // The mission's limits are in its own alt_ref (one it cannot relate to home is a finding and
+    // no limit); the options' and the messages' above home, with the given value in brackets.
+    struct Limit {
+        double above_home_m;
+        std::string given;
+    };
+    const bool mission_limits = m && ((m->alt_min_m && !o.alt_min_m) || (m->alt_max_m && !o.alt_max_m));
+    const std::optional<double> mission_ref_m = mission_limits ? rel(0.0, m->alt_ref, "mission") : std::nullopt;  // once
+    auto limit = [&](const std::optional<double>& opt, const std::optional<double>& mission_m) -> std::optional<Limit> {
+        if (opt) return Limit{*opt, ""};
+        if (!mission_m || !mission_ref_m) return std::nullopt;
+        const std::string ref = m->alt_ref.value_or("home");
+        return Limit{*mission_m + *mission_ref_m, ref == "home" ? "" : " (" + num(*mission_m) + " m " + ref + ")"};
+    };
+    const std::optional<Limit> lo = limit(o.alt_min_m, m ? m->alt_min_m : std::nullopt);
+    const std::optional<Limit> hi = limit(o.alt_max_m, m ? m->alt_max_m : std::nullopt);
     auto given = [&](std::size_t i) {
         const auto& w = d.waypoints[i];
         return w.alt_ref.value_or("home") == "home" ? "" : " (" + num(w.alt_m) + " m " + *w.alt_ref + ")";
     };
     for (std::size_t i = 1; i < d.waypoints.size(); ++i) {
         const auto& w = d.waypoints[i];
+        if (!alt_rel[i]) continue;  // reported above
         const bool landing = w.task && *w.task == "land";  // a landing ends on the ground
-        if (alt[i] < lo && !landing) find(wname(i), "altitude " + num(alt[i]) + " m" + given(i) + " below the lowest allowed " + num(lo) + " m");
-        if (alt[i] > hi) find(wname(i), "altitude " + num(alt[i]) + " m" + given(i) + " above the highest allowed " + num(hi) + " m");
+        if (lo && alt[i] < lo->above_home_m && !landing) {
+            find(wname(i), "altitude " + num(alt[i]) + " m" + given(i) + " below the lowest allowed " + num(lo->above_home_m) + " m" + lo->given);
+        }
+        if (hi && alt[i] > hi->above_home_m) {
+            find(wname(i), "altitude " + num(alt[i]) + " m" + given(i) + " above the highest allowed " + num(hi->above_home_m) + " m" + hi->given);
+        }
     }
 
     // Consecutive duplicates, legs through blocked regions, distance and time.

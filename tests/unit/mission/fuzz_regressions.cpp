@@ -109,6 +109,7 @@ TEST_CASE("fuzz: a way-point or home without an altitude is a data error, not a 
     CHECK_THROWS_WITH(mission::import_mission(R"({"fileType":"Plan","mission":{"plannedHomePosition":[47,8,null],"items":[]}})",
                                               Interchange::plan, "p.plan"),
                       Catch::Contains("p.plan: field \"plannedHomePosition\": altitude: expected a number, got nan"));
+    // WPL: "nan" never was a number there (number() refuses it), checked here so it stays refused.
     CHECK_THROWS_WITH(mission::import_mission("QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t47\t8\t0\t1\n"
                                               "1\t0\t3\t16\t0\t0\t0\t0\t47\t8\tnan\t1\n",
                                               Interchange::wpl, "w"),

@@ -361,3 +361,37 @@ TEST_CASE("validate: limits, obstacle extents and distance compare altitudes abo
     v = mission::validate(d, {});
     CHECK(has_finding(v, "waypoint 2", "alt_ref ellipsoid cannot be related to home"));
 }
+
+TEST_CASE("validate: an altitude that cannot be related to home is one finding, and no limit") {
+    mission::Document d = mission::make_new("t", at_ne(0, 0, 0));  // home relative to itself
+    d.mission->alt_min_m = 400;
+    d.mission->alt_max_m = 600;
+    d.mission->alt_ref = "amsl";
+    mission::add(d, at_ne(100, 0, 30));
+    rec::Rally r;
+    const auto at = at_ne(50, 50, 0);
+    r.lat_rad = at.lat_rad;
+    r.lon_rad = at.lon_rad;
+    r.alt_m = 520;
+    r.alt_ref = "amsl";
+    d.rallies.push_back(r);
+    for (int k = 0; k < 2; ++k) {  // two obstacles over the rally point
+        rec::Obstacle ob;
+        ob.id = "o" + std::to_string(k);
+        ob.lat_rad = r.lat_rad;
+        ob.lon_rad = r.lon_rad;
+        ob.radius_m = 5.0 + k;
+        d.obstacles.push_back(ob);
+    }
+    const mission::Validation v = mission::validate(d, {});
+    std::string all;
+    int mission_n = 0, rally_n = 0;
+    for (const auto& x : v.findings) {
+        all += x.where + ": " + x.what + "\n";
+        if (x.what.find("cannot be related to home") != std::string::npos) (x.where == "mission" ? mission_n : rally_n) += 1;
+    }
+    INFO(all);
+    CHECK(mission_n == 1);  // not once per limit
+    CHECK(rally_n == 1);    // not once per obstacle
+    CHECK(all.find("waypoint 1: altitude") == std::string::npos);  // an unusable limit is no limit
+}
