@@ -123,8 +123,10 @@ Motion mission_motion(const std::vector<MissionPoint>& pts, const MissionOptions
     for (std::size_t k = 1; k < n; ++k) {
         const MissionPoint& w = pts[k];
         const double speed = w.speed_mps > 0.0 ? w.speed_mps : o.speed_mps;
-        if (!horizontal(k - 1, k) && m.speed_end_mps() == 0.0) {
-            climb_to(w.llh.h_m, w.where);  // vertical leg, at rest (a landing straight down)
+        // A vertical leg, at rest: from where the vehicle is (after a loiter it is on the circle,
+        // not on the previous way-point), so that it ends on the way-point.
+        if ((p[k] - pos).norm() < 1.0 && m.speed_end_mps() == 0.0) {
+            climb_to(w.llh.h_m, w.where);  // (a landing: straight down)
             m.hold(w.hold_s);
             continue;
         }

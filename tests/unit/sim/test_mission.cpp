@@ -144,3 +144,29 @@ TEST_CASE("mission: a landing is flown at height to above its way-point, then st
     CHECK((ned.llh_to_ned(gen.state().llh) - target).head<2>().norm() < 0.05);
     CHECK(rest_s == Approx(5.0).margin(0.1));  // on the ground for hold_s at the end
 }
+
+TEST_CASE("mission: a landing after a loiter at the same spot lands on the spot, not on the circle", "[sim]") {
+    const geo::Llh home{core::deg2rad(47.0), core::deg2rad(8.0), 400.0};
+    const geo::LocalNed ned(home);
+    auto at = [&](double n, double e, double h) {
+        sim::MissionPoint p;
+        p.llh = ned.ned_to_llh(Eigen::Vector3d(n, e, 0.0));
+        p.llh.h_m = h;
+        p.where = "test";
+        return p;
+    };
+    std::vector<sim::MissionPoint> pts{at(0, 0, 400), at(0, 0, 430), at(200, 0, 430), at(200, 0, 400)};
+    pts[2].loiter_radius_m = 25.0;
+    pts[2].loiter_turns = 1.0;
+    pts[3].land = true;
+    sim::MissionOptions o;
+    o.speed_mps = 8.0;
+    const sim::Motion m = sim::mission_motion(pts, o);
+    sim::TruthGenerator gen(m, 50.0);
+    sim::ImuIncrement inc;
+    while (!gen.done()) gen.step(inc);
+    const Eigen::Vector3d end = ned.llh_to_ned(gen.state().llh) - ned.llh_to_ned(pts[3].llh);
+    CAPTURE(end.transpose());
+    CHECK(end.head<2>().norm() < 0.05);  // was 29.8 m: the descent started on the circle
+    CHECK(gen.state().llh.h_m == Approx(400.0).margin(1e-6));
+}
