@@ -68,6 +68,7 @@ sim::Motion read_motion(const NavSimOptions& opt, const cli::Common& common, cor
     std::vector<sim::MissionPoint> points;
     std::string first_where;
     std::int64_t last_seq = -1;
+    double home_h_m = opt.home_h_m;  ///< ellipsoidal height of home, for alt_ref home [m]
     rec::Record r;
     while (in.reader->next(r)) {
         const std::string where = in.reader->where();
@@ -84,8 +85,17 @@ sim::Motion read_motion(const NavSimOptions& opt, const cli::Common& common, cor
             sim::MissionPoint p;
             p.llh = {w->lat_rad, w->lon_rad, w->alt_m};
             const std::string ref = w->alt_ref.value_or("home");
-            if (ref == "home") p.llh.h_m = opt.home_h_m + w->alt_m;
+            if (ref == "home") p.llh.h_m = home_h_m + w->alt_m;
             if (ref == "amsl") p.llh.h_m = w->alt_m + opt.geoid_height_m;
+            if (points.empty() && ref != "home") {
+                // Home given in AMSL (as a .plan import gives it) or as an ellipsoidal height: the
+                // items relative to home are above it (mission::home_alt_in_m), not --home-h-m.
+                if (opt.home_h_m != 0.0 && std::abs(opt.home_h_m - p.llh.h_m) > 1.0) {
+                    report.warn(fmt::format("{}: --home-h-m {} not used: way-point 0 ({} m {}) puts home at h {} m", where,
+                                            opt.home_h_m, w->alt_m, ref, p.llh.h_m));
+                }
+                home_h_m = p.llh.h_m;
+            }
             const std::string task = w->task.value_or("none");
             p.hold_s = w->hold_s.value_or(0.0);
             if (task == "loiter") {
