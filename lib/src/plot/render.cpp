@@ -650,10 +650,11 @@ void Renderer::side(const Box& b) {
             const XY q = en(m.wps[i].lat_rad, m.wps[i].lon_rad);
             if (i) d += std::hypot(q.first - plane_pts.back().first, q.second - plane_pts.back().second);
             plane_pts.push_back(q);
-            p.pts.push_back({d, m.wps[i].alt_m});
+            const double h = above_home_m(m.wps, i);
+            p.pts.push_back({d, h});
             p.wp_no.push_back(m.wps[i].inserted.value_or(false) ? -1 : no++);
-            y_lo = std::min(y_lo, m.wps[i].alt_m);
-            y_hi = std::max(y_hi, m.wps[i].alt_m);
+            y_lo = std::min(y_lo, h);
+            y_hi = std::max(y_hi, h);
         }
         x_hi = std::max(x_hi, d);
         // Where the path's ground track crosses an obstacle or a zone: sampled every

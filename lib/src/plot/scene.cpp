@@ -165,14 +165,17 @@ bool Scene::Impl::has_position() const {
 
 bool Scene::Impl::height_varies() const {
     constexpr double threshold_m = 2.0;
+    constexpr double inf = std::numeric_limits<double>::infinity();
     for (const auto& t : tracks) {
         if (t.h_max_m - t.h_min_m > threshold_m) return true;
     }
     for (const auto& md : missions) {
-        if (md.wps.empty()) continue;
-        auto [lo, hi] = std::minmax_element(md.wps.begin(), md.wps.end(),
-                                            [](const rec::Waypoint& a, const rec::Waypoint& b) { return a.alt_m < b.alt_m; });
-        if (hi->alt_m - lo->alt_m > threshold_m) return true;
+        double lo = inf, hi = -inf;
+        for (std::size_t i = 0; i < md.wps.size(); ++i) {
+            lo = std::min(lo, above_home_m(md.wps, i));
+            hi = std::max(hi, above_home_m(md.wps, i));
+        }
+        if (hi - lo > threshold_m) return true;
     }
     return false;
 }

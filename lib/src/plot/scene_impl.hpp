@@ -7,12 +7,21 @@
 #include <string>
 #include <vector>
 
+#include "ohby/mission/mission.hpp"
 #include "ohby/plot/decimate.hpp"
 #include "ohby/plot/plot.hpp"
 
 namespace ohby::plot {
 
 constexpr double geo_pi = 3.14159265358979323846;
+
+/// Way-point i's altitude above home (way-point 0), the reference of the side view's obstacle
+/// heights: amsl or ellipsoid through home's own altitude (mission::home_alt_in_m); as given when
+/// it cannot be related. [m]
+inline double above_home_m(const std::vector<rec::Waypoint>& wps, std::size_t i) {
+    const auto h = mission::home_alt_in_m(wps[i].alt_ref, wps.front());
+    return wps[i].alt_m - h.value_or(0.0);
+}
 
 /// A positioned stream (one nav source, or the GPS fixes): lat, lon, h, t, along-track distance.
 struct Track {

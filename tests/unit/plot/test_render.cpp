@@ -276,3 +276,29 @@ TEST_CASE("a track across the antimeridian is drawn like the same track anywhere
     CHECK(across.find(">-179.995°<") != std::string::npos);
     CHECK_FALSE(std::regex_search(across, std::regex(">18[0-9]\\.[0-9]*[1-9][0-9]*°<")));
 }
+
+TEST_CASE("side view: a mission with home in AMSL is drawn above home, like its obstacles", "[plot][render]") {
+    // A .plan import's shape: home 488 m AMSL, items 30 m above home: drawn as home at 0 m and a
+    // climb to 30 m (before, as a 458 m descent from home, on an axis from 30 to 488 m).
+    auto scene = [](const char* ref, double home_alt_m) {
+        plot::Scene s;
+        s.begin_input("plan.jsonl");
+        const double pts[3][2] = {{47.398, 8.5445}, {47.3984, 8.5455}, {47.398, 8.5465}};
+        for (int i = 0; i < 3; ++i) {
+            rec::Waypoint w;
+            w.seq = i;
+            w.lat_rad = deg2rad(pts[i][0]);
+            w.lon_rad = deg2rad(pts[i][1]);
+            w.alt_m = i == 0 ? home_alt_m : 30.0;
+            if (i == 0) w.alt_ref = std::string(ref);
+            s.add(rec::Record(w));
+        }
+        return s;
+    };
+    CHECK(scene("amsl", 488.0).auto_panels().side == scene("home", 0.0).auto_panels().side);
+    CHECK(scene("amsl", 488.0).auto_panels().side);  // 0 -> 30 m: a climb of more than 2 m
+    plot::PlotOptions side;
+    side.panels = plot::Panels{true, true, false, false};
+    // The same drawing as home given relative to itself at 0 m.
+    CHECK(scene("amsl", 488.0).render(side) == scene("home", 0.0).render(side));
+}
