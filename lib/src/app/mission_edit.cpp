@@ -1,6 +1,7 @@
 // mission-edit: one subcommand per call, on a mission stream (stdin -> stdout) or a file in place.
 #include "ohby/app/mission_edit.hpp"
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -274,6 +275,33 @@ struct TempFile {
     TempFile& operator=(const TempFile&) = delete;
 };
 
+/// `text` with every "PATH" or "PATH:LINE" of the temporary file `path` written as "solve": the
+/// temporary file's lines are not the user's (inserted way-points are dropped and renumbered).
+std::string solve_named(std::string text, const std::string& path) {
+    for (std::size_t at = text.find(path); at != std::string::npos; at = text.find(path, at)) {
+        std::size_t end = at + path.size();
+        if (end < text.size() && text[end] == ':' && end + 1 < text.size() && std::isdigit(static_cast<unsigned char>(text[end + 1]))) {
+            ++end;
+            while (end < text.size() && std::isdigit(static_cast<unsigned char>(text[end]))) ++end;
+        }
+        text.replace(at, end - at, "solve");
+    }
+    return text;
+}
+
+/// Forwards to `to`, naming the temporary input "solve" (solve_named).
+class SolveReporter : public core::Reporter {
+public:
+    SolveReporter(core::Reporter& to, std::string path) : to_(to), path_(std::move(path)) {}
+    void warn(const std::string& m) override { to_.warn(solve_named(m, path_)); }
+    void info(const std::string& m) override { to_.info(solve_named(m, path_)); }
+    void progress(double done, double total, std::string_view unit) override { to_.progress(done, total, unit); }
+
+private:
+    core::Reporter& to_;
+    std::string path_;
+};
+
 /// Runs elos-plan's own code (app::elos_plan, same options and results) on the mission: every leg
 /// is planned around the obstacles and strict no-fly zones and the turn way-points are inserted
 /// (inserted: true). Way-points inserted by an earlier solve are removed first, so solving again
@@ -296,7 +324,14 @@ int solve(mission::Document& d, const MissionEditOptions& opt, core::Reporter& r
     po.jobs = 1;
     cli::Common c;
     c.output = tout.path;
-    const int status = elos_plan(po, c, report);
+    SolveReporter named(report, tin.path);
+    int status = 0;
+    try {
+        status = elos_plan(po, c, named);
+    } catch (const core::Error& e) {
+        throw core::Error(e.status(), solve_named(e.where(), tin.path),
+                          solve_named(std::string(e.what()).substr(e.where().empty() ? 0 : e.where().size() + 2), tin.path));
+    }
     std::vector<std::string> extra;
     mission::Document out = parse_mission_stream(read_path(tout.path), "elos-plan output", &extra);
     std::size_t legs = 0, inserted = 0;
