@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
     cmd.add_option("--yaw-rate-dps", yaw_rate_dps, "Yaw rate of turns on the spot [deg/s]")->capture_default_str()->check(CLI::PositiveNumber)->group(gm);
     cmd.add_option("--loiter-radius-m", opt.loiter_radius_m, "Circle radius of loiter way-points that give no radius_m [m]")->capture_default_str()->check(CLI::PositiveNumber)->group(gm);
     cmd.add_option("--climb-rate-mps", opt.mission.climb_rate_mps, "Vertical speed of climbs with to_h_m and of mission climbs [m/s]")->capture_default_str()->check(CLI::PositiveNumber)->group(gm);
-    cmd.add_option("--home-h-m", opt.home_h_m, "Ellipsoidal height of home for alt_ref home [m]")->capture_default_str()->group(gm);
+    auto* home_h = cmd.add_option("--home-h-m", opt.home_h_m, "Ellipsoidal height of home for alt_ref home; a way-point 0 given amsl or ellipsoid gives it instead [m]")->capture_default_str()->group(gm);
     cmd.add_option("--geoid-height-m", opt.geoid_height_m, "Geoid height for alt_ref amsl, h = alt + N [m]")->capture_default_str()->group(gm);
 
     return ohby::cli::run(cmd, argc, argv, [&] {
@@ -79,6 +79,7 @@ int main(int argc, char** argv) {
         opt.mission.bank_rad = ohby::core::deg2rad(bank_deg);
         opt.mission.turn_rate_radps = ohby::core::deg2rad(turn_rate_dps);
         opt.mission.yaw_rate_radps = ohby::core::deg2rad(yaw_rate_dps);
+        opt.home_h_given = home_h->count() > 0;
         auto report = ohby::cli::stderr_reporter("nav-sim", common);
         return ohby::app::nav_sim(opt, common, *report);
     });

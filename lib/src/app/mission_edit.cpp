@@ -285,6 +285,7 @@ std::string solve_named(std::string text, const std::string& path) {
             while (end < text.size() && std::isdigit(static_cast<unsigned char>(text[end]))) ++end;
         }
         text.replace(at, end - at, "solve");
+        at += 5;
     }
     return text;
 }
@@ -329,6 +330,7 @@ int solve(mission::Document& d, const MissionEditOptions& opt, core::Reporter& r
     try {
         status = elos_plan(po, c, named);
     } catch (const core::Error& e) {
+        // Same status (run.cpp maps it to the exit code), the temporary file's name replaced.
         throw core::Error(e.status(), solve_named(e.where(), tin.path),
                           solve_named(std::string(e.what()).substr(e.where().empty() ? 0 : e.where().size() + 2), tin.path));
     }

@@ -90,7 +90,7 @@ sim::Motion read_motion(const NavSimOptions& opt, const cli::Common& common, cor
             if (points.empty() && ref != "home") {
                 // Home given in AMSL (as a .plan import gives it) or as an ellipsoidal height: the
                 // items relative to home are above it (mission::home_alt_in_m), not --home-h-m.
-                if (opt.home_h_m != 0.0 && std::abs(opt.home_h_m - p.llh.h_m) > 1.0) {
+                if (opt.home_h_given && std::abs(opt.home_h_m - p.llh.h_m) > 1.0) {
                     report.warn(fmt::format("{}: --home-h-m {} not used: way-point 0 ({} m {}) puts home at h {} m", where,
                                             opt.home_h_m, w->alt_m, ref, p.llh.h_m));
                 }

@@ -284,6 +284,8 @@ private:
                 }
                 if (mode_ == Mode::idle || mode_ == Mode::landed || mode_ == Mode::complete) {
                     if (items().empty() || current_ >= items().size()) return MavResult::denied;
+                    begin_leg();  // from where it is now (home, after an RTL), not where the leg was left
+                    hold_left_s_ = 0;
                     set_mode(Mode::active);
                     flew_ = true;
                     event("continued", EventInfo{static_cast<std::int64_t>(current_), {}, {}, {}, {}});
@@ -293,8 +295,8 @@ private:
             case MavCmd::nav_return_to_launch:
                 set_mode(Mode::rtl);
                 rtl_landing_ = false;
-                detour_.clear();  // the mission leg's; the way home is checked afresh
-                leg_checked_ = false;
+                begin_leg();  // the mission leg's detour, hold and landing phase are dropped
+                hold_left_s_ = 0;
                 flew_ = true;
                 event("rtl");
                 return MavResult::accepted;
@@ -460,8 +462,8 @@ private:
                 reached(current_);
                 set_mode(Mode::rtl);
                 rtl_landing_ = false;
-                detour_.clear();
-                leg_checked_ = false;
+                begin_leg();
+                hold_left_s_ = 0;
                 event("rtl");
                 return;
             }
@@ -652,8 +654,11 @@ private:
         for (;;) {
             const bool fresh = sense();
             if ((fresh || !leg_checked_) && !known_.empty()) replan(lat, lon, alt);
+            if (mode_ != mode) {  // blocked: paused; checked again on continue, not flown through
+                leg_checked_ = false;
+                return false;
+            }
             leg_checked_ = true;
-            if (mode_ != mode) return false;  // blocked
             if (detour_.empty()) break;
             const auto [dlat, dlon, dalt] = detour_.front();
             if (!fly_to(dlat, dlon, opt_.replan_3d ? dalt : alt, dt, 0.0)) return false;

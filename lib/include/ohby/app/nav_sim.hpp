@@ -38,6 +38,7 @@ struct NavSimOptions {
     // Missions.
     sim::MissionOptions mission;     ///< SI, filled by the tool
     double home_h_m = 0.0;           ///< ellipsoidal height of the home way-point for alt_ref home [m]
+    bool home_h_given = false;       ///< home_h_m was given (warned about when way-point 0 overrides it)
     double geoid_height_m = 0.0;     ///< geoid height N for alt_ref amsl: h = alt + N [m]
     double loiter_radius_m = 25.0;   ///< circle radius of a loiter way-point without radius_m [m]
     // Outputs.
