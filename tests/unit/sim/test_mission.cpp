@@ -105,16 +105,23 @@ TEST_CASE("mission: a loiter way-point is circled, centred on it, for its turns 
     }
 }
 
+namespace {
+
+/// The landing tests' home, and a way-point `n`, `e` metres from it at height `h` [m].
+const geo::Llh landing_home{core::deg2rad(47.0), core::deg2rad(8.0), 400.0};
+sim::MissionPoint point_at(const geo::LocalNed& ned, double n, double e, double h) {
+    sim::MissionPoint p;
+    p.llh = ned.ned_to_llh(Eigen::Vector3d(n, e, 0.0));
+    p.llh.h_m = h;
+    p.where = "test";
+    return p;
+}
+
+}  // namespace
+
 TEST_CASE("mission: a landing is flown at height to above its way-point, then straight down", "[sim]") {
-    const geo::Llh home{core::deg2rad(47.0), core::deg2rad(8.0), 400.0};
-    const geo::LocalNed ned(home);
-    auto at = [&](double n, double e, double h) {
-        sim::MissionPoint p;
-        p.llh = ned.ned_to_llh(Eigen::Vector3d(n, e, 0.0));
-        p.llh.h_m = h;
-        p.where = "test";
-        return p;
-    };
+    const geo::LocalNed ned(landing_home);
+    auto at = [&](double n, double e, double h) { return point_at(ned, n, e, h); };
     // Take off to 30 m, fly 300 m north, land 200 m east of there on the ground (400 m), rest 5 s.
     std::vector<sim::MissionPoint> pts{at(0, 0, 400), at(0, 0, 430), at(300, 0, 430), at(300, 200, 400)};
     pts[3].land = true;
@@ -146,15 +153,8 @@ TEST_CASE("mission: a landing is flown at height to above its way-point, then st
 }
 
 TEST_CASE("mission: a landing after a loiter at the same spot lands on the spot, not on the circle", "[sim]") {
-    const geo::Llh home{core::deg2rad(47.0), core::deg2rad(8.0), 400.0};
-    const geo::LocalNed ned(home);
-    auto at = [&](double n, double e, double h) {
-        sim::MissionPoint p;
-        p.llh = ned.ned_to_llh(Eigen::Vector3d(n, e, 0.0));
-        p.llh.h_m = h;
-        p.where = "test";
-        return p;
-    };
+    const geo::LocalNed ned(landing_home);
+    auto at = [&](double n, double e, double h) { return point_at(ned, n, e, h); };
     std::vector<sim::MissionPoint> pts{at(0, 0, 400), at(0, 0, 430), at(200, 0, 430), at(200, 0, 400)};
     pts[2].loiter_radius_m = 25.0;
     pts[2].loiter_turns = 1.0;
