@@ -331,8 +331,7 @@ int solve(mission::Document& d, const MissionEditOptions& opt, core::Reporter& r
         status = elos_plan(po, c, named);
     } catch (const core::Error& e) {
         // Same status (run.cpp maps it to the exit code), the temporary file's name replaced.
-        throw core::Error(e.status(), solve_named(e.where(), tin.path),
-                          solve_named(std::string(e.what()).substr(e.where().empty() ? 0 : e.where().size() + 2), tin.path));
+        throw core::Error(e.status(), solve_named(e.where(), tin.path), solve_named(e.message(), tin.path));
     }
     std::vector<std::string> extra;
     mission::Document out = parse_mission_stream(read_path(tout.path), "elos-plan output", &extra);

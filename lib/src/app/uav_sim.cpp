@@ -244,7 +244,6 @@ private:
         current_ = first_item();
         speed_mps_ = opt_.speed_mps;
         begin_leg();
-        hold_left_s_ = 0;
         if (items().empty() && (mode_ == Mode::active)) set_mode(Mode::paused);
         if (mode_ == Mode::complete) set_mode(alt_ > 0 ? Mode::idle : Mode::landed);
         event("mission_received", EventInfo{{}, static_cast<std::int64_t>(items().size()), {}, {}, {}});
@@ -285,7 +284,6 @@ private:
                 if (mode_ == Mode::idle || mode_ == Mode::landed || mode_ == Mode::complete) {
                     if (items().empty() || current_ >= items().size()) return MavResult::denied;
                     begin_leg();  // from where it is now (home, after an RTL), not where the leg was left
-                    hold_left_s_ = 0;
                     set_mode(Mode::active);
                     flew_ = true;
                     event("continued", EventInfo{static_cast<std::int64_t>(current_), {}, {}, {}, {}});
@@ -296,7 +294,6 @@ private:
                 set_mode(Mode::rtl);
                 rtl_landing_ = false;
                 begin_leg();  // the mission leg's detour, hold and landing phase are dropped
-                hold_left_s_ = 0;
                 flew_ = true;
                 event("rtl");
                 return MavResult::accepted;
@@ -308,8 +305,6 @@ private:
         if (seq >= items().size()) return false;
         current_ = seq;
         begin_leg();
-        hold_left_s_ = 0;
-        current_dirty_ = true;
         event("current", EventInfo{static_cast<std::int64_t>(seq), {}, {}, {}, {}});
         return true;
     }
@@ -463,7 +458,6 @@ private:
                 set_mode(Mode::rtl);
                 rtl_landing_ = false;
                 begin_leg();
-                hold_left_s_ = 0;
                 event("rtl");
                 return;
             }
@@ -631,11 +625,12 @@ private:
         event("replanned", EventInfo{static_cast<std::int64_t>(current_), {}, static_cast<std::int64_t>(detour_.size()), {}, {}});
     }
 
-    /// Per-leg state back to the start of a leg (a new current item, mission or start).
+    /// Per-leg state back to the start of a leg (a new current item, mission, start, RTL).
     void begin_leg() {
         detour_.clear();
         leg_checked_ = false;
         arrived_ = false;
+        hold_left_s_ = 0;
         land_descending_ = false;
         current_dirty_ = true;
     }

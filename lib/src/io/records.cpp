@@ -224,16 +224,12 @@ std::string read_text(const rec::FieldInfo& f, const Token& t, const Where& wher
     return s;
 }
 
-void check_lat(const rec::FieldInfo& f, double wire, const Where& where, std::string_view text) {
-    if (wire < -90.0 || wire > 90.0) {
-        field_fail(where, f.name, fmt::format("latitude {} is outside [-90, 90]", text));
-    }
-}
-
-/// Longitudes as the tables' lon_range: 180..360 is the western hemisphere (geo/longitude.hpp).
-void check_lon(const rec::FieldInfo& f, double wire, const Where& where, std::string_view text) {
-    if (wire < -360.0 || wire > 360.0) {
-        field_fail(where, f.name, fmt::format("longitude {} is outside [-360, 360]", text));
+/// A vertex coordinate within the tables' lat_range / lon_range (longitudes 180..360 are the
+/// western hemisphere: geo/longitude.hpp).
+void check_coord(const rec::FieldInfo& f, double wire, const Where& where, std::string_view text, bool is_lat) {
+    const double limit = is_lat ? 90.0 : 360.0;
+    if (wire < -limit || wire > limit) {
+        field_fail(where, f.name, fmt::format("{} {} is outside [-{}, {}]", is_lat ? "latitude" : "longitude", text, limit, limit));
     }
 }
 
@@ -244,11 +240,7 @@ std::vector<rec::LatLon> read_points(const rec::FieldInfo& f, const Token& t, co
         if (rec::parse_scaled(s, f.si_per_wire, si, wire) != rec::NumberError::none) {
             field_fail(where, f.name, fmt::format("cannot read \"{}\" as a number", quote_short(s)));
         }
-        if (is_lat) {
-            check_lat(f, wire, where, s);
-        } else {
-            check_lon(f, wire, where, s);
-        }
+        check_coord(f, wire, where, s, is_lat);
         return si;
     };
     if (t.csv) {

@@ -274,14 +274,26 @@ std::optional<double> home_alt_in_m(const std::optional<std::string>& ref, const
     return std::nullopt;
 }
 
+namespace {
+/// Why an altitude in `ref` cannot be related to `home` (home_alt_in_m gave none), and the fix.
+std::string unrelated_ref(const std::optional<std::string>& ref, const rec::Waypoint& home) {
+    const std::string r = ref.value_or("home"), hr = home.alt_ref.value_or("home");
+    return "alt_ref " + r + " cannot be related to home: home (waypoint 0) has alt_ref " + hr +
+           (hr == "home" ? ", so no " + r + " altitude of its own"
+                         : " (" + hr + " and " + r + " heights differ by the geoid, which ohby does not model)") +
+           "; give home in " + r + " (mission-edit modify 0 --alt-m ALT --alt-ref " + r + ")";
+}
+
+/// " (520 m amsl)": an altitude as given, for messages that state it above home; empty in home.
+std::string as_given(double alt_m, const std::optional<std::string>& ref) {
+    return ref.value_or("home") == "home" ? "" : " (" + num(alt_m) + " m " + *ref + ")";
+}
+}  // namespace
+
 double above_home_m(double alt_m, const std::optional<std::string>& ref, const rec::Waypoint& home,
                     const std::string& what) {
     if (const auto h = home_alt_in_m(ref, home)) return alt_m - *h;
-    const std::string r = ref.value_or("home"), hr = home.alt_ref.value_or("home");
-    throw core::DataError(what, "alt_ref " + r + " cannot be related to home: home (waypoint 0) has alt_ref " + hr +
-                                    (hr == "home" ? ", so no " + r + " altitude of its own"
-                                                  : " (" + hr + " and " + r + " heights differ by the geoid, which ohby does not model)") +
-                                    "; give home in " + r + " (mission-edit modify 0 --alt-m ALT --alt-ref " + r + ")");
+    throw core::DataError(what, unrelated_ref(ref, home));
 }
 
 double leg_length_m(const rec::Waypoint& a, const rec::Waypoint& b) {
@@ -393,18 +405,19 @@ Validation validate(const Document& d, const ValidateOptions& o) {
     // Altitudes above home (alt_ref amsl or ellipsoid through home's own altitude): the limits,
     // obstacle extents and leg lengths below compare those. One that cannot be related to home is
     // one finding; it is then taken as given for the geometry, and left out of the limit checks.
-    auto rel = [&](double alt_m, const std::optional<std::string>& ref, const std::string& what) -> std::optional<double> {
-        try {
-            return above_home_m(alt_m, ref, home, what);
-        } catch (const core::DataError& e) {
-            find(what, std::string(e.what()).substr(what.size() + 2));  // the message without "what: "
-            return std::nullopt;
-        }
+    // home's altitude in `ref`, or a finding for `what` and none.
+    auto home_in = [&](const std::optional<std::string>& ref, const std::string& what) {
+        const std::optional<double> h = home_alt_in_m(ref, home);
+        if (!h) find(what, unrelated_ref(ref, home));
+        return h;
     };
-    std::vector<std::optional<double>> alt_rel;
-    for (std::size_t i = 0; i < d.waypoints.size(); ++i) alt_rel.push_back(rel(d.waypoints[i].alt_m, d.waypoints[i].alt_ref, wname(i)));
-    std::vector<double> alt;
-    for (std::size_t i = 0; i < d.waypoints.size(); ++i) alt.push_back(alt_rel[i].value_or(d.waypoints[i].alt_m));
+    std::vector<bool> related;  // per way-point
+    std::vector<double> alt;    // per way-point, above home (as given when not related) [m]
+    for (std::size_t i = 0; i < d.waypoints.size(); ++i) {
+        const auto h = home_in(d.waypoints[i].alt_ref, wname(i));
+        related.push_back(h.has_value());
+        alt.push_back(d.waypoints[i].alt_m - h.value_or(0.0));
+    }
     std::vector<Vec2> pts;
     for (const auto& w : d.waypoints) pts.push_back(ne(f, w.lat_rad, w.lon_rad));
     for (std::size_t i = 0; i < d.waypoints.size(); ++i) {
@@ -416,7 +429,7 @@ Validation validate(const Document& d, const ValidateOptions& o) {
     // altitude it is unreachable (bottom/top, like the altitudes, relative to home).
     for (std::size_t i = 0; i < d.rallies.size(); ++i) {
         const auto& r = d.rallies[i];
-        const double a = rel(r.alt_m, r.alt_ref, rname(i)).value_or(r.alt_m);
+        const double a = r.alt_m - home_in(r.alt_ref, rname(i)).value_or(0.0);
         const Vec2 p = ne(f, r.lat_rad, r.lon_rad);
         for (const auto& b : blocks) {
             if (b.region.contains(p) && b.blocks_alt(a)) find(rname(i), "inside " + b.name);
@@ -431,22 +444,20 @@ Validation validate(const Document& d, const ValidateOptions& o) {
         std::string given;
     };
     const bool mission_limits = m && ((m->alt_min_m && !o.alt_min_m) || (m->alt_max_m && !o.alt_max_m));
-    const std::optional<double> mission_ref_m = mission_limits ? rel(0.0, m->alt_ref, "mission") : std::nullopt;  // once
+    // Home's altitude in the mission's alt_ref, related once; NaN when not (or not needed).
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double mission_home_m = mission_limits ? home_in(m->alt_ref, "mission").value_or(nan) : nan;
     auto limit = [&](const std::optional<double>& opt, const std::optional<double>& mission_m) -> std::optional<Limit> {
         if (opt) return Limit{*opt, ""};
-        if (!mission_m || !mission_ref_m) return std::nullopt;
-        const std::string ref = m->alt_ref.value_or("home");
-        return Limit{*mission_m + *mission_ref_m, ref == "home" ? "" : " (" + num(*mission_m) + " m " + ref + ")"};
+        if (!mission_m || std::isnan(mission_home_m)) return std::nullopt;
+        return Limit{*mission_m - mission_home_m, as_given(*mission_m, m->alt_ref)};
     };
     const std::optional<Limit> lo = limit(o.alt_min_m, m ? m->alt_min_m : std::nullopt);
     const std::optional<Limit> hi = limit(o.alt_max_m, m ? m->alt_max_m : std::nullopt);
-    auto given = [&](std::size_t i) {
-        const auto& w = d.waypoints[i];
-        return w.alt_ref.value_or("home") == "home" ? "" : " (" + num(w.alt_m) + " m " + *w.alt_ref + ")";
-    };
+    auto given = [&](std::size_t i) { return as_given(d.waypoints[i].alt_m, d.waypoints[i].alt_ref); };
     for (std::size_t i = 1; i < d.waypoints.size(); ++i) {
         const auto& w = d.waypoints[i];
-        if (!alt_rel[i]) continue;  // reported above
+        if (!related[i]) continue;  // reported above
         const bool landing = w.task && *w.task == "land";  // a landing ends on the ground
         if (lo && alt[i] < lo->above_home_m && !landing) {
             find(wname(i), "altitude " + num(alt[i]) + " m" + given(i) + " below the lowest allowed " + num(lo->above_home_m) + " m" + lo->given);

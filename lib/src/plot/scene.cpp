@@ -172,8 +172,9 @@ bool Scene::Impl::height_varies() const {
     for (const auto& md : missions) {
         double lo = inf, hi = -inf;
         for (std::size_t i = 0; i < md.wps.size(); ++i) {
-            lo = std::min(lo, above_home_m(md.wps, i));
-            hi = std::max(hi, above_home_m(md.wps, i));
+            const double h = above_home_m(md.wps, i);
+            lo = std::min(lo, h);
+            hi = std::max(hi, h);
         }
         if (hi - lo > threshold_m) return true;
     }

@@ -30,6 +30,8 @@ public:
           status_(status), where_(std::move(where)) {}
     Status status() const noexcept { return status_; }
     const std::string& where() const noexcept { return where_; }
+    /// The problem without the place: what() less its "where: " prefix.
+    std::string message() const { return std::string(what()).substr(where_.empty() ? 0 : where_.size() + 2); }
 
 private:
     Status status_;
