@@ -4,7 +4,8 @@
 # 90 deg in yaw plus an unknown 3-6 deg misalignment on each axis (signs and sizes from the seed),
 # its engine vibrating (1 deg/s, 0.3 m/s^2 rms) and 1 Hz GNSS (1 m / 2 m, 0.1 m/s) with 15 s outages
 # every 60 s (60-75, 120-135, ...). kf-fuse is given only the coarse mounting (--mount-rpy-deg 0 0 90)
-# and fuses it in variants: no aids, --nhc, --nhc --estimate-mount, and --nhc with the exact mounting
+# and fuses it in variants: no aids, --nhc, --nhc --estimate-mount (and with --level-start: the car
+# stands level at the start), and --nhc with the exact mounting
 # (a reference); then, the receiver giving positions only (nav-sim --gps-no-vel), without aids,
 # --zupt, --nhc --estimate-mount and --zupt --nhc --estimate-mount. nav-eval scores each run.
 #
@@ -15,10 +16,12 @@
 # --gate (exit 1): the issue's bars: with --nhc --estimate-mount every outage's median max drift
 # <= 5 m and the median mounting error of the observable axes (pitch, yaw) <= 0.5 deg; on
 # position-only GNSS, every aid no worse than without (horizontal RMS and worst outage drift within
-# 5 % + 0.05 m of the no-aid run) on every seed. --gate-ci (the ctest case, a few seeds and
+# 5 % + 0.05 m of the no-aid run) on every seed; with --level-start too the median mounting error of
+# every axis <= 0.5 deg. --gate-ci (the ctest case, a few seeds and
 # variants): the drift bar, and on position-only GNSS no aid diverging (no run's horizontal RMS
 # above twice the no-aid run's, and the median RMS ratio at most 1.25): the README says what is
-# not met of the full bars. VARIANTS="mount pos-none pos-zupt" picks variants.
+# not met of the full bars; with --level-start the median roll error <= 1 deg. VARIANTS="mount
+# pos-none pos-zupt" picks variants, SEEDS="3 18" seeds.
 set -euo pipefail
 build=$1
 out=$2
@@ -29,7 +32,7 @@ src=$(cd "$(dirname "$0")/.." && pwd)
 w=$out/kf-car-montecarlo
 mkdir -p "$w"
 rm -f "$w"/scores.jsonl
-for seed in $(seq 1 "$n"); do
+for seed in ${SEEDS:-$(seq 1 "$n")}; do
   # The misalignment of this seed: 3-6 deg per axis with a random sign (deterministic in the seed).
   read -r mr mp my < <(python3 -c "
 import random
@@ -55,13 +58,14 @@ th = math.acos(max(-1, min(1, (C[0][0] + C[1][1] + C[2][2] - 1) / 2)))
 k = th / (2 * math.sin(th)) if th > 1e-12 else 0.5
 v = [k * (C[2][1] - C[1][2]), k * (C[0][2] - C[2][0]), k * (C[1][0] - C[0][1])]
 print(*[round(math.degrees(x), 4) for x in v])")
-  for v in ${VARIANTS:-none nhc mount exact pos-none pos-zupt pos-mount pos-zupt-mount}; do
+  for v in ${VARIANTS:-none nhc mount level exact pos-none pos-zupt pos-mount pos-zupt-mount}; do
     in=$w/vel.jsonl
     extra=(--mount-rpy-deg 0 0 90)
     case $v in
       none) ;;
       nhc) extra+=(--nhc) ;;
       mount) extra+=(--nhc --estimate-mount) ;;
+      level) extra+=(--nhc --estimate-mount --level-start) ;;
       exact) extra=(--mount-rpy-deg "$mr" "$mp" "$(python3 -c "print(90 + $my)")" --nhc) ;;
       pos-none) in=$w/pos.jsonl ;;
       pos-zupt) in=$w/pos.jsonl; extra+=(--zupt) ;;
@@ -86,7 +90,8 @@ def q(xs, p):
     return xs[min(len(xs) - 1, int(math.ceil(p * len(xs))) - 1)]
 def pick(v, t):
     return [r for r in rows if r['variant'] == v and r['type'] == t]
-names = {'none': 'no aids', 'nhc': '--nhc', 'mount': '--nhc --estimate-mount', 'exact': '--nhc, exact mounting given',
+names = {'none': 'no aids', 'nhc': '--nhc', 'mount': '--nhc --estimate-mount',
+         'level': '--nhc --estimate-mount --level-start', 'exact': '--nhc, exact mounting given',
          'pos-none': 'no aids', 'pos-zupt': '--zupt', 'pos-mount': '--nhc --estimate-mount',
          'pos-zupt-mount': '--zupt --nhc --estimate-mount'}
 fail = []
@@ -105,7 +110,7 @@ for v in names:
     hr = [r['horiz_rms_m'] for r in pick(v, 'eval')]
     print(f'  {"pos only" if v.startswith("pos") else "pos+vel":<9} {names[v]:<32} ' + ' '.join(f'{c:>17}' for c in cells) + f'  {q(hr, .5):9.2f}')
 print('mounting estimated (residual after the coarse 90 deg, rotation vector x ~ roll, y ~ pitch, z ~ yaw):')
-for v in [x for x in ('mount', 'pos-mount', 'pos-zupt-mount') if x in names]:
+for v in [x for x in ('mount', 'level', 'pos-mount', 'pos-zupt-mount') if x in names]:
     ev = pick(v, 'eval')
     err = [[abs(r['mount_deg'][i] - r['truth_mount_deg'][i]) for i in range(3)] for r in ev]
     sd = [[r['mount_deg'][3 + i] for i in range(3)] for r in ev]
@@ -116,6 +121,13 @@ for v in [x for x in ('mount', 'pos-mount', 'pos-zupt-mount') if x in names]:
         for i, ax in ((1, 'y (pitch)'), (2, 'z (yaw)')):
             if q([e[i] for e in err], .5) > 0.5:
                 fail.append(f'--nhc --estimate-mount: median mounting error {ax} {q([e[i] for e in err], .5):.2f} deg > 0.5 deg')
+    # --level-start gives the roll: the issue's 0.5 deg on every axis (--gate); CI guards what it
+    # reaches (median roll error 0.80 deg over 20 seeds, README) against a regression.
+    if v == 'level':
+        for i, ax in ((0, 'x (roll)'), (1, 'y (pitch)'), (2, 'z (yaw)')):
+            bar = 1.0 if ci else 0.5
+            if (i == 0 or not ci) and q([e[i] for e in err], .5) > bar:
+                fail.append(f'--nhc --estimate-mount --level-start: median mounting error {ax} {q([e[i] for e in err], .5):.2f} deg > {bar} deg')
 print('position-only GNSS, each aid against no aids, per seed (worse: by more than 5 % + 0.05 m):')
 base = {r['seed']: r for r in pick('pos-none', 'eval')}
 base_out = {}

@@ -105,6 +105,13 @@ int main(int argc, char** argv) {
                 "the body x axis is not observable); estimate and std on stderr at the end, attitude output in body axes");
     a->add_option("--mount-std-deg", opt.mount_std_deg, "Initial std of the misalignment per axis [deg]")
         ->capture_default_str()->check(CLI::Range(0.01, 30.0));
+    a->add_flag("--level-start", opt.level_start,
+                "With --estimate-mount: the vehicle stands level at the start (in the alignment window), so the IMU's "
+                "levelled tilt there is the mounting's roll and pitch (as an autopilot's level calibration); the only "
+                "way to the roll, which no velocity constraint observes");
+    a->add_option("--level-start-std-deg", opt.level_start_std_deg,
+                  "How level the vehicle stands with --level-start: std of its roll and pitch there [deg]")
+        ->capture_default_str()->check(CLI::Range(0.01, 10.0));
     a->add_option("--health", opt.health,
                   "When the gnss disagrees with the filter (rejections in a row, a high median NIS): recover (warn once "
                   "and re-initialise from the fix) or warn (only)")

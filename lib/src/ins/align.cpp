@@ -78,8 +78,14 @@ std::string StillTest::motion(const BlockStats& b, const Eigen::Vector3d& ref_w,
     if (wn > tol_w) {
         return "mean rate " + num(wn * r2d, 3) + " deg/s above the tolerance " + num(tol_w * r2d, 3) + " deg/s";
     }
-    const double df_abs = std::abs(b.mean_f.norm() - g_mps2), tol_f = std::max(accel_tol_mps2, thr_f);
-    if (df_abs > tol_f) {
+    const double tol_f = std::max(accel_tol_mps2, thr_f);
+    if (rest_f_b) {
+        const double df_rest = (b.mean_f - *rest_f_b).norm();
+        if (df_rest > tol_f) {
+            return "mean specific force " + num(df_rest, 3) + " m/s^2 from gravity's in the attitude, more than the tolerance " +
+                   num(tol_f, 3) + " m/s^2";
+        }
+    } else if (std::abs(b.mean_f.norm() - g_mps2) > tol_f) {
         return "mean |f| " + num(b.mean_f.norm(), 5) + " m/s^2, more than the tolerance " + num(tol_f, 3) +
                " m/s^2 from g";
     }

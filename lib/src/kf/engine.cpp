@@ -34,6 +34,9 @@ Engine::Engine(EngineOptions o, core::Reporter& report) : o_(std::move(o)), repo
     if (o_.aids.estimate_mount && o_.filter.variant == Variant::nav9) {
         throw core::UsageError("--estimate-mount needs 15 or 21 states");
     }
+    if (o_.aids.level_start_std_rad > 0 && !o_.aids.estimate_mount) {
+        throw core::UsageError("--level-start needs --estimate-mount: it gives the mounting's roll and pitch");
+    }
     filter_ = make_filter(o_.filter, o_.noise);  // checks the options before any input is read
     if (o_.aids.zupt) add_aid(make_zupt_aid(o_.aids));
     if (o_.aids.nhc) {
@@ -484,8 +487,39 @@ void Engine::align(const ins::ImuSample& s) {
     for (const ins::ImuSample& x : after) step(x);
 }
 
+/// --level-start: the vehicle stood level at the initial epoch (in the alignment window, as
+/// ArduPilot's "calibrate level" and PX4's level-horizon calibration assume), so the body's down
+/// axis was the local vertical: u_b = C_s_b C_n_s e_d, e_d = (0, 0, 1), has no x or y component.
+/// One update at the initial epoch (the window's mean is what was levelled on), its model the NHC's
+/// with e_d in place of v_n:
+/// H_dphi = C_s_b C_n_s [e_d x], H_rho = [u_b x] J_l(rho), rows x and y. It ties the mounting's
+/// roll and pitch to the levelled attitude (whose error, the accelerometer bias over g, stays
+/// correlated with them): the NHC cannot observe the roll (NhcAid).
+void Engine::update_level_start() {
+    const ins::NavState& st = filter_->ins().state();
+    const int k = filter_->extra_offset() + mount_index_;
+    const Eigen::Vector3d rho = filter_->extra_estimates().segment<3>(mount_index_);
+    const Eigen::Matrix3d C_n_b = math::rotvec_to_dcm(rho) * math::quat_to_dcm(st.q_b_n).transpose();
+    const Eigen::Vector3d e_d(0.0, 0.0, 1.0), u_b = C_n_b * e_d;
+    Observation obs;
+    obs.name = "level";
+    obs.residual = u_b.head<2>();
+    obs.H = Eigen::MatrixXd::Zero(2, filter_->states());
+    obs.H.block<2, 3>(0, idx::dphi_n) = (C_n_b * math::skew(e_d)).topRows<2>();
+    obs.H.block<2, 3>(0, k) = (math::skew(u_b) * so3_left_jacobian(rho)).topRows<2>();
+    const double sd = o_.aids.level_start_std_rad;
+    obs.R = Eigen::Vector2d::Constant(sd * sd);
+    log(filter_->update(obs));
+    const Solution s = filter_->solution();
+    report_.warn(say("--level-start: the body taken as level at t = {} s (std {:.3g} deg): mounting x {:.3f} deg, "
+                     "y {:.3f} deg (std {:.3g}, {:.3g} deg)", st.t_s, rad2deg(sd), rad2deg(s.extra[mount_index_]),
+                     rad2deg(s.extra[mount_index_ + 1]), rad2deg(s.extra_std[mount_index_]),
+                     rad2deg(s.extra_std[mount_index_ + 1])));
+}
+
 void Engine::start(const ins::NavState& st, const ins::ImuErrors& e, bool yaw_known) {
     filter_->init(st, e);
+    if (o_.aids.level_start_std_rad > 0) update_level_start();
     init_imu_ = e;
     started_ = true;
     aligning_ = false;
@@ -526,8 +560,9 @@ void Engine::predict(const ins::ImuSample& s) {
         const ins::Strapdown& ins = filter_->ins();
         if (!noise_set_) set_still_noise(measured_rest_, s.dt_s);
         update_rest_noise(s);
+        const double g = geo::normal_gravity_mps2(ins.state().llh.lat_rad, ins.state().llh.h_m);
         motion_.still_now = motion_.still.add(ins.w_ib_b(), ins.f_ib_b(), s.dt_s,
-                                              geo::normal_gravity_mps2(ins.state().llh.lat_rad, ins.state().llh.h_m));
+                                              ins.state().q_b_n.conjugate() * Eigen::Vector3d(0.0, 0.0, -g));
         motion_.stationary_update = false;
         AidContext ctx{*filter_, s, motion_, o_.noise, report_};
         for (auto& a : aids_) {
@@ -689,16 +724,19 @@ void Engine::recover(const Fix& f, const std::string& cause) {
         e.yaw_rad = std::atan2(f.reported_v_n->y(), f.reported_v_n->x());
         st.q_b_n = math::euler_to_quat(e);
     }
-    reinit(st, noise, &init_imu_);
+    reinit(st, noise, &init_imu_, false);  // the mounting may be what was wrong
     ++recoveries_;
     report_.info(say("health: filter re-initialised from the gps fix at t = {} s ({})", f.fix.t_s, cause));
 }
 
-void Engine::reinit(const ins::NavState& st, const Noise& noise, const ins::ImuErrors* imu) {
+void Engine::reinit(const ins::NavState& st, const Noise& noise, const ins::ImuErrors* imu, bool keep_extra_std) {
     const Solution s = filter_->solution();
-    // The extra states (a mounting) restart from their estimates, with their initial std.
     Options fo = o_.filter;
-    for (std::size_t k = 0; k < fo.extra_states.size(); ++k) fo.extra_states[k].init = s.extra(static_cast<Eigen::Index>(k));
+    for (std::size_t k = 0; k < fo.extra_states.size(); ++k) {
+        const auto i = static_cast<Eigen::Index>(k);
+        fo.extra_states[k].init = s.extra(i);
+        if (keep_extra_std) fo.extra_states[k].init_std = std::min(fo.extra_states[k].init_std, s.extra_std(i));
+    }
     const Counts before = filter_->counts();
     filter_ = make_filter(fo, noise);
     filter_->init(st, imu ? *imu : s.imu);
@@ -709,7 +747,7 @@ void Engine::reinit(const ins::NavState& st, const Noise& noise, const ins::ImuE
 /// velocity moved from the antenna to the IMU (by l_n = C_b_n l_ba_b, and the velocity by w x l as
 /// in Groves (2013) eq. 14.122 without the Earth-rate term), the current roll and pitch (the gyros
 /// integrate them whatever the yaw), the course as yaw, the sensor-error estimates, and the
-/// initial covariance.
+/// initial covariance but for the extra states' std.
 void Engine::restart(const Fix& f, double course_rad, double yaw_std_rad) {
     const Solution s = filter_->solution();
     ins::NavState st = s.nav;
@@ -723,7 +761,9 @@ void Engine::restart(const Fix& f, double course_rad, double yaw_std_rad) {
     noise.init_yaw_std_rad = yaw_std_rad;
     noise.init_pos_std_m = std::max(noise.init_pos_std_m, f.fix.pos_std_n.maxCoeff());
     noise.init_vel_std_mps = std::max(noise.init_vel_std_mps, f.reported_vel_std_mps);
-    reinit(st, noise);
+    // What the mounting states learnt (--level-start's roll and pitch) is kept: the course yaw
+    // says nothing of them.
+    reinit(st, noise, nullptr, true);
     report_.info(say("filter restarted at t = {} s with the course yaw", st.t_s));
 }
 

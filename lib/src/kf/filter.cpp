@@ -767,7 +767,8 @@ StillDetector::StillDetector(double window_s, double block_s)
     test_.accel_tol_mps2 = 0.1;
 }
 
-bool StillDetector::add(const Eigen::Vector3d& w_ib_b, const Eigen::Vector3d& f_ib_b, double dt_s, double g_mps2) {
+bool StillDetector::add(const Eigen::Vector3d& w_ib_b, const Eigen::Vector3d& f_ib_b, double dt_s,
+                        const Eigen::Vector3d& rest_f_b) {
     ins::ImuSample s;
     s.dt_s = dt_s;
     s.w_ib_b = w_ib_b;
@@ -775,7 +776,10 @@ bool StillDetector::add(const Eigen::Vector3d& w_ib_b, const Eigen::Vector3d& f_
     if (!blocks_.add(s)) return still_;
     const ins::BlockStats& b = blocks_.block();
     const double dur = b.samples * dt_s;
-    test_.g_mps2 = g_mps2;
+    // Against gravity in the attitude, not |f| against g: a vehicle pulling away changes |f| in the
+    // second order only, and a still stretch that began as it did would follow its acceleration.
+    test_.rest_f_b = rest_f_b;
+    test_.g_mps2 = rest_f_b.norm();
     const bool first = still_s_ == 0.0;
     why_ = first ? test_.motion(b, b.mean_w, b.mean_f, noise_)
                  : test_.motion(b, Eigen::Vector3d(sum_w_ / still_s_), Eigen::Vector3d(sum_f_ / still_s_), noise_);

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <random>
 
 #include "kf_sim.hpp"
 #include "ohby/core/error.hpp"
@@ -181,7 +182,8 @@ TEST_CASE("zero-velocity and zero-rate updates while static hold the position an
     still.set_noise(rest);
     for (std::size_t k = 0; k < d.imu.size(); ++k) {
         f->predict(d.imu[k]);
-        const bool is_still = still.add(f->ins().w_ib_b(), f->ins().f_ib_b(), d.imu[k].dt_s, 9.8);
+        const bool is_still = still.add(f->ins().w_ib_b(), f->ins().f_ib_b(), d.imu[k].dt_s,
+                                       f->ins().state().q_b_n.conjugate() * Eigen::Vector3d(0, 0, -9.8));
         if (is_still && k % 20 == 0) {
             REQUIRE(f->update_zupt(0.01).accepted);
             f->update_zaru(still.mean_w_ib_b(), core::dph2radps(20.0));
@@ -193,6 +195,54 @@ TEST_CASE("zero-velocity and zero-rate updates while static hold the position an
     CHECK(f->counts().zupts > 500);
     // The vertical gyro bias is observable from the zero-rate update only.
     CHECK(std::abs(core::radps2dph(s.imu.bg_b.z()) - 10.0) < 3.0);
+}
+
+TEST_CASE("the stillness detector sees a vibrating car pull away smoothly, even in a stretch that began as it did", "[kf]") {
+    // A car at rest, its engine shaking the IMU (0.3 m/s^2 per axis and sample), then pulling away
+    // with a constant jerk (0.6 m/s^3: 1.2 m/s^2 after 2 s). |f| - g moves by a^2 / 2g only (0.07
+    // m/s^2 at 1.2 m/s^2), and a detector whose still stretch began with the pull-away compares the
+    // blocks with a mean that follows the acceleration: the test must be on the vector f against
+    // gravity in the attitude. It must call the motion before the acceleration passes its
+    // tolerance by more than a block's growth, and never be still again while it accelerates (the
+    // old |f| test was: 1.5 s in, and a fresh detector saw the motion at 0.67 m/s).
+    const double dt = 0.005, jerk = 0.6, g = 9.80665;
+    ins::RestNoise rest;
+    rest.w_std_radps.setConstant(core::deg2rad(1.0));
+    rest.f_std_mps2.setConstant(0.3);
+    const Eigen::Vector3d rest_f_b(0.0, 0.0, -g);  // level
+    std::mt19937 rng(7);
+    std::normal_distribution<double> n01;
+    for (const double still_before_s : {20.0, 0.0}) {
+        kf::StillDetector still;
+        still.set_noise(rest);
+        double t = -still_before_s, v = 0.0, moved_at_s = -1.0, v_at_detect = 0.0, still_again_s = -1.0;
+        bool was_still = false;
+        for (; t < 4.0; t += dt) {
+            const double a = t > 0 ? jerk * t : 0.0;
+            v += a * dt;
+            Eigen::Vector3d f, w;  // one draw per statement: the same data from every compiler
+            for (int i = 0; i < 3; ++i) f[i] = 0.3 * n01(rng);
+            for (int i = 0; i < 3; ++i) w[i] = core::deg2rad(1.0) * n01(rng);
+            f += Eigen::Vector3d(a, 0.0, -g);
+            const bool is_still = still.add(w, f, dt, rest_f_b);
+            if (t > 0 && was_still && !is_still && moved_at_s < 0) {
+                moved_at_s = t;
+                v_at_detect = v;
+            }
+            // Still again while accelerating would be a false stop.
+            if (moved_at_s > 0 && is_still && still_again_s < 0) still_again_s = t;
+            was_still = is_still;
+        }
+        INFO("still before the pull-away " << still_before_s << " s: motion seen at " << moved_at_s << " s, speed "
+                                         << v_at_detect << " m/s, still again at " << still_again_s << " s");
+        REQUIRE(moved_at_s > 0);
+        CHECK(still_again_s < 0);
+        // The tolerance: 5 sigma of a 20-sample block mean of the 0.52 m/s^2 rest noise (0.58 m/s^2).
+        const double tol_mps2 = 5.0 * rest.f_std_mps2.norm() / std::sqrt(20.0) + 0.005;
+        CHECK(jerk * moved_at_s < tol_mps2 + jerk * 0.3);
+        // The ZUPT's std is undetected_speed_mps (0.29 m/s here): what was missed is within 1.5 of it.
+        CHECK(v_at_detect < 1.5 * still.undetected_speed_mps(dt));
+    }
 }
 
 TEST_CASE("non-holonomic constraint keeps a ground vehicle's side velocity at zero", "[kf]") {

@@ -81,7 +81,7 @@ struct RestNoise {
 /// still when its mean rate and specific force stay within k sigma / sqrt(n) + floor of the
 /// reference (sigma the rest noise per sample, n the block's samples), its scatter within
 /// burst_factor times the rest noise (+ floor), its mean |w| below the gyro tolerance and its mean
-/// |f| within the accel tolerance of g, each tolerance raised to k sigma / sqrt(n) + floor when
+/// |f| (or, the attitude known, f) within the accel tolerance of g, each tolerance raised to k sigma / sqrt(n) + floor when
 /// the noise is larger (a vibrating vehicle).
 struct StillTest {
     double k_sigma = 5.0;                              ///< [1]
@@ -91,6 +91,10 @@ struct StillTest {
     double gyro_tol_radps = 0.017453292519943295;      ///< absolute: block mean |w| at most (1 deg/s) [rad/s]
     double accel_tol_mps2 = 0.3;                       ///< absolute: block mean |f| within this of g [m/s^2]
     double g_mps2 = 9.80665;                           ///< gravity there [m/s^2]
+    /// The specific force at rest in body axes when the attitude is known, C_n_b^T (0, 0, -g)
+    /// [m/s^2, b]: the absolute test is then on the vector, first order in a horizontal
+    /// acceleration (|f| - g is second order: a car pulling away at 1 m/s^2 moves |f| by 0.05 m/s^2).
+    std::optional<Eigen::Vector3d> rest_f_b;
     /// Why block `b` is not still against the reference means and the rest noise (empty: still).
     std::string motion(const BlockStats& b, const Eigen::Vector3d& ref_w, const Eigen::Vector3d& ref_f,
                        const RestNoise& noise) const;

@@ -73,6 +73,9 @@ struct AidOptions {
     double nhc_std_mps = 0.1;      ///< its noise [m/s]
     bool estimate_mount = false;   ///< IMU-to-body misalignment states (with nhc)
     double mount_std_rad = core::deg2rad(5.0);  ///< their initial std per axis [rad]
+    /// > 0: the vehicle stood level during the alignment window, within this std per axis (the
+    /// mounting's roll and pitch from the levelled IMU; needs estimate_mount) [rad]
+    double level_start_std_rad = 0.0;
 };
 
 /// The health monitor over the normalised innovations (docs/kf-fuse.md, HEALTH).
@@ -213,13 +216,16 @@ private:
     void try_start(const ins::ImuSample& s);
     void align(const ins::ImuSample& s);
     void start(const ins::NavState& st, const ins::ImuErrors& e, bool yaw_known);
+    void update_level_start();
     void step(ins::ImuSample s);
     void predict(const ins::ImuSample& s);
     void apply_fix(const Fix& f);
     void restart(const Fix& f, double course_rad, double yaw_std_rad);
     /// Starts the filter again at `st` with the current sensor-error and extra-state estimates and
     /// the initial covariance of `noise`.
-    void reinit(const ins::NavState& st, const Noise& noise, const ins::ImuErrors* imu = nullptr);
+    /// Starts a new filter at `st`; the extra states keep their estimates, and their std too with
+    /// keep_extra_std (else the initial std).
+    void reinit(const ins::NavState& st, const Noise& noise, const ins::ImuErrors* imu, bool keep_extra_std);
     ins::ImuErrors init_imu_;             ///< sensor-error estimates at the start
     void check_health(const Fix& f, const std::vector<UpdateInfo>& updates);
     void recover(const Fix& f, const std::string& cause);

@@ -261,16 +261,18 @@ double chi2_quantile(int dof, double p);
 /// Stationarity detector for ZUPT/ZARU on blocks of samples (ins::StillTest, docs/kf-fuse.md, AIDS):
 /// still while the blocks of the last window_s agree with each other within the rest noise
 /// (set_noise: measured at rest, else the noise model's per-sample std) and with the absolute
-/// tolerances (compensated block mean |w| below 0.29 deg/s, |f| within 0.1 m/s^2 of g, both raised
-/// with the noise). The flag changes at block ends.
+/// tolerances (compensated block mean |w| below 0.29 deg/s, f within 0.1 m/s^2 of the specific
+/// force at rest in the filter's attitude, both raised with the noise). The flag changes at block
+/// ends.
 class StillDetector {
 public:
     explicit StillDetector(double window_s = 0.5, double block_s = 0.1);
     ins::StillTest& test() { return test_; }
     void set_noise(const ins::RestNoise& n) { noise_ = n; }
     const ins::RestNoise& noise() const { return noise_; }
-    /// Adds a compensated sample; returns true while the last window_s were still.
-    bool add(const Eigen::Vector3d& w_ib_b, const Eigen::Vector3d& f_ib_b, double dt_s, double g_mps2);
+    /// Adds a compensated sample; returns true while the last window_s were still. rest_f_b: the
+    /// specific force at rest in the attitude, C_n_b^T (0, 0, -g) [m/s^2, b].
+    bool add(const Eigen::Vector3d& w_ib_b, const Eigen::Vector3d& f_ib_b, double dt_s, const Eigen::Vector3d& rest_f_b);
     /// Mean rate over the current still stretch [rad/s, b].
     Eigen::Vector3d mean_w_ib_b() const { return still_s_ > 0 ? Eigen::Vector3d(sum_w_ / still_s_) : Eigen::Vector3d::Zero(); }
     double still_s() const { return still_s_; }
