@@ -488,7 +488,9 @@ private:
                             opt_.mag_heading_std_deg, opt_.mag_rate_hz,
                             opt_.declination_deg ? fmt::format("{} deg given", *opt_.declination_deg)
                                                  : fmt::format("from the WMM at {}", opt_.wmm_year),
-                            mag_opt_.hard_iron_t ? "given" : "estimated in flight");
+                            !mag_opt_.hard_iron_t                ? "estimated in flight"
+                            : !opt_.mag_hard_iron_gauss.empty() ? "given"
+                                                                 : "taken as 0 (--states 9 has no hard-iron states)");
                     }))
             return;
         mag_->push(m.t_s, Eigen::Vector3d(m.mx_t, m.my_t, m.mz_t));
@@ -631,22 +633,23 @@ private:
         static const char* ned[] = {"n", "e", "d"};
         static const char* xyz[] = {"x", "y", "z"};
         static const char* yz[] = {"y", "z"};
-        const char** axes = ned;
+        const char* const* axes = ned;
         const char* unit = "mps";
         switch (i.kind) {
             case kf::Measurement::gps_pos: unit = "m"; break;
             case kf::Measurement::zaru: axes = xyz; unit = "radps"; break;
             case kf::Measurement::nhc: axes = yz; break;
-            case kf::Measurement::other: axes = xyz; unit = "si"; break;
+            case kf::Measurement::other: axes = i.axes.data(); break;
             default: break;
         }
+        auto unit_of = [&](int k) { return i.kind == kf::Measurement::other ? i.units[static_cast<std::size_t>(k)] : unit; };
         rec::Other o;
         o.type = "innovation";
         o.fields.emplace_back("t_s", fmt::format("{}", i.t_s));
         o.fields.emplace_back("kind", fmt::format("\"{}\"", kf::update_name(i)));
-        for (int k = 0; k < i.dim; ++k) o.fields.emplace_back(fmt::format("{}_{}", axes[k], unit), fmt::format("{}", i.innovation[k]));
+        for (int k = 0; k < i.dim; ++k) o.fields.emplace_back(fmt::format("{}_{}", axes[k], unit_of(k)), fmt::format("{}", i.innovation[k]));
         for (int k = 0; k < i.dim; ++k) {
-            o.fields.emplace_back(fmt::format("{}_std_{}", axes[k], unit), fmt::format("{}", i.innovation_std[k]));
+            o.fields.emplace_back(fmt::format("{}_std_{}", axes[k], unit_of(k)), fmt::format("{}", i.innovation_std[k]));
         }
         o.fields.emplace_back("nis", fmt::format("{}", i.nis));
         if (i.gate > 0) o.fields.emplace_back("gate", fmt::format("{}", i.gate));

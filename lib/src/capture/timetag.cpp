@@ -28,6 +28,7 @@ T load(const std::uint8_t* p) {
 TimeTag read_time_tag(ByteReader& in) {
     TimeTag tag;
     const std::string where = in.name();
+    tag.source = where;
     if (!in.ensure(header_bytes + start_bytes) || std::memcmp(in.data(), "TIMETAG", 7) != 0)
         throw core::DataError(where, "not an RTKLIB time-tag file (no \"TIMETAG\" header in the first 64 bytes)");
     const std::uint8_t* p = in.data();
@@ -90,11 +91,12 @@ TimeTag read_time_tag(ByteReader& in) {
 }
 
 TagTimeMap tag_time_map(const TimeTag& tag, double first_s, double last_s) {
-    if (tag.records == 0) throw core::DataError("time tag", "the tag file has no records: no end time to scale the logger clock to");
+    const std::string where = tag.source.empty() ? std::string("time tag") : tag.source;
+    if (tag.records == 0) throw core::DataError(where, "the tag file has no records: no end time to scale the logger clock to");
     if (!(last_s > first_s))
-        throw core::DataError("time tag", fmt::format("the log's last time {} s is not after its first {} s", last_s, first_s));
+        throw core::DataError(where, fmt::format("the log's last time {} s is not after its first {} s", last_s, first_s));
     if (tag.start_s < static_cast<std::uint64_t>(gps_epoch_1970_s))
-        throw core::DataError("time tag", fmt::format("start time {} s since 1970 is before the GPS epoch", tag.start_s));
+        throw core::DataError(where, fmt::format("start time {} s since 1970 is before the GPS epoch", tag.start_s));
     TagTimeMap m;
     m.logger_first_s = first_s;
     m.logger_last_s = last_s;

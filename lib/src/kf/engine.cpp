@@ -503,6 +503,8 @@ void Engine::update_level_start() {
     const Eigen::Vector3d e_d(0.0, 0.0, 1.0), u_b = C_n_b * e_d;
     Observation obs;
     obs.name = "level";
+    obs.axes = {"x", "y", "z"};  // the body's down axis in body axes: about -pitch and roll
+    obs.units = {"rad", "rad", "si"};
     obs.residual = u_b.head<2>();
     obs.H = Eigen::MatrixXd::Zero(2, filter_->states());
     obs.H.block<2, 3>(0, idx::dphi_n) = (C_n_b * math::skew(e_d)).topRows<2>();

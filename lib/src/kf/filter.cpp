@@ -318,7 +318,11 @@ public:
         if (obs.kind == Measurement::zupt) ++counts_.zupts;
         if (obs.kind == Measurement::zaru) ++counts_.zarus;
         UpdateInfo i = update<Eigen::Dynamic>(obs.kind, obs.residual, H, obs.R, obs.gated);
-        if (obs.kind == Measurement::other) i.name = obs.name;
+        if (obs.kind == Measurement::other) {
+            i.name = obs.name;
+            i.axes = obs.axes;
+            i.units = obs.units;
+        }
         return i;
     }
 

@@ -123,6 +123,8 @@ void MagAid::apply(AidContext& ctx, double t_s, const Eigen::Vector3d& m_b, std:
     Observation obs;
     obs.kind = Measurement::other;
     obs.name = "mag";
+    obs.axes = {"yaw", "strength", "z"};  // the heading, and with the hard iron estimated the field's strength
+    obs.units = {"rad", "t", "si"};
     obs.residual = Eigen::VectorXd::Zero(dim);
     obs.H = Eigen::MatrixXd::Zero(dim, ctx.filter.states());
     obs.R = Eigen::VectorXd::Zero(dim);
@@ -208,6 +210,8 @@ void BaroAid::after_sample(AidContext& ctx, std::vector<UpdateInfo>& updates) {
         Observation obs;
         obs.kind = Measurement::other;
         obs.name = "baro";
+        obs.axes = {"h", "y", "z"};
+        obs.units = {"m", "si", "si"};
         obs.residual = Eigen::VectorXd::Constant(1, nav.llh.h_m + bias_.bias_m() - H);
         obs.H = Eigen::MatrixXd::Zero(1, ctx.filter.states());
         obs.H(0, idx::dpos_n + 2) = -1.0;

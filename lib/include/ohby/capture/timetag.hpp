@@ -20,6 +20,7 @@ namespace ohby::capture {
 
 /// What a .tag file holds, read in one pass (constant memory).
 struct TimeTag {
+    std::string source;              ///< where it was read from (error messages name it)
     std::string header;              ///< header text ("TIMETAG RTKLIB EX")
     std::uint32_t tick_f_ms = 0;     ///< host tick when the file was opened [ms]
     std::uint64_t start_s = 0;       ///< GPS seconds since 1970-01-01 of the file start, whole part [s]

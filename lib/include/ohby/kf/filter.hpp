@@ -143,6 +143,8 @@ struct UpdateInfo {
     bool accepted = true;
     bool forced = false;                ///< accepted only because too many fixes in a row were rejected
     const char* name = nullptr;         ///< for Measurement::other: the observation's name
+    /// For Measurement::other: each component's name and unit suffix (innovation records).
+    std::array<const char*, 3> axes{"x", "y", "z"}, units{"si", "si", "si"};
 };
 
 /// The name of an update: its Measurement's, or the observation's own for Measurement::other.
@@ -153,6 +155,8 @@ inline const char* update_name(const UpdateInfo& i) { return i.name ? i.name : m
 struct Observation {
     Measurement kind = Measurement::other;
     const char* name = "other";    ///< printed in innovation records for Measurement::other
+    /// Each component's name and unit suffix in innovation records, e.g. {"h"} and {"m"}: h_m.
+    std::array<const char*, 3> axes{"x", "y", "z"}, units{"si", "si", "si"};
     Eigen::VectorXd residual;      ///< predicted - measured, 1 to 3 components [SI]
     Eigen::MatrixXd H;             ///< residual.size() x states()
     Eigen::VectorXd R;             ///< noise variance per component [SI^2]
