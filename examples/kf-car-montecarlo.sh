@@ -21,7 +21,8 @@
 # variants): the drift bar, and on position-only GNSS no aid diverging (no run's horizontal RMS
 # above twice the no-aid run's, and the median RMS ratio at most 1.25): the README says what is
 # not met of the full bars; with --level-start the median roll error <= 1 deg. VARIANTS="mount
-# pos-none pos-zupt" picks variants, SEEDS="3 18" seeds.
+# pos-none pos-zupt" picks variants, SEEDS="3 18" seeds, SIM_EXTRA more nav-sim options (e.g.
+# "--accel-misalign-mrad 0 0 0 0 0 0 --gyro-misalign-mrad 0 0 0 0 0 0": orthogonal sensor axes).
 set -euo pipefail
 build=$1
 out=$2
@@ -40,7 +41,7 @@ r = random.Random($seed)
 print(*[round(r.choice((-1, 1)) * r.uniform(3, 6), 2) for _ in range(3)])")
   common=(-i "$src/examples/profiles/car-360s.jsonl" --vehicle ground --imu-grade consumer --seed "$seed"
     --imu-mount-rpy-deg "$mr" "$mp" "$(python3 -c "print(90 + $my)")" --vibration-dps 1 --vibration-mps2 0.3
-    --gps-rate-hz 1 --gps-h-std-m 1 --gps-v-std-m 2 --gps-outage-periodic 60:15:60 --truth-rate-hz 10)
+    --gps-rate-hz 1 --gps-h-std-m 1 --gps-v-std-m 2 --gps-outage-periodic 60:15:60 --truth-rate-hz 10 ${SIM_EXTRA:-})
   "$bin/nav-sim" "${common[@]}" -o "$w/vel.jsonl"
   "$bin/nav-sim" "${common[@]}" --gps-no-vel -o "$w/pos.jsonl"
   # The truth's residual mounting after the coarse 0 0 90: C_s'_b = C(r, p, 90 + y) Rz(90)^T, as a
@@ -88,6 +89,28 @@ n, gate, ci = int(sys.argv[2]), sys.argv[3] in ('--gate', '--gate-ci'), sys.argv
 def q(xs, p):
     xs = sorted(xs)
     return xs[min(len(xs) - 1, int(math.ceil(p * len(xs))) - 1)]
+def rv2m(v):
+    th = math.sqrt(sum(x * x for x in v))
+    if th < 1e-15:
+        return [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+    x, y, z = [e / th for e in v]
+    c, s = math.cos(th), math.sin(th)
+    C = 1 - c
+    return [[c + x * x * C, x * y * C - z * s, x * z * C + y * s], [y * x * C + z * s, c + y * y * C, y * z * C - x * s],
+            [z * x * C - y * s, z * y * C + x * s, c + z * z * C]]
+def m2rv(C):
+    th = math.acos(max(-1, min(1, (C[0][0] + C[1][1] + C[2][2] - 1) / 2)))
+    k = th / (2 * math.sin(th)) if th > 1e-12 else 0.5
+    return [k * (C[2][1] - C[1][2]), k * (C[0][2] - C[2][0]), k * (C[1][0] - C[0][1])]
+def mount_error_deg(true_deg, est_deg):
+    # The error rotation C_s_b(true) C_s_b(est)^T as a rotation vector in body axes: x the roll
+    # error about the body's x axis, y and z the pointing error of that axis (what the constraint
+    # observes). Differences of the rotation vectors' components would mix a roll error into the
+    # pitch and yaw in the second order (0.2 deg for a 4 deg roll error with a 4-5 deg mounting).
+    T = rv2m([math.radians(x) for x in true_deg])
+    E = rv2m([math.radians(x) for x in est_deg])
+    TE = [[sum(T[i][k] * E[j][k] for k in range(3)) for j in range(3)] for i in range(3)]
+    return [math.degrees(x) for x in m2rv(TE)]
 def pick(v, t):
     return [r for r in rows if r['variant'] == v and r['type'] == t]
 names = {'none': 'no aids', 'nhc': '--nhc', 'mount': '--nhc --estimate-mount',
@@ -109,10 +132,10 @@ for v in names:
             fail.append(f'--nhc --estimate-mount: median drift {q(xs, .5):.2f} m in the {a:.0f}-{b:.0f} s outage > 5 m')
     hr = [r['horiz_rms_m'] for r in pick(v, 'eval')]
     print(f'  {"pos only" if v.startswith("pos") else "pos+vel":<9} {names[v]:<32} ' + ' '.join(f'{c:>17}' for c in cells) + f'  {q(hr, .5):9.2f}')
-print('mounting estimated (residual after the coarse 90 deg, rotation vector x ~ roll, y ~ pitch, z ~ yaw):')
+print('mounting estimated (residual after the coarse 90 deg); error: the rotation C_s_b(true) C_s_b(est)^T, x ~ roll, y ~ pitch, z ~ yaw:')
 for v in [x for x in ('mount', 'level', 'pos-mount', 'pos-zupt-mount') if x in names]:
     ev = pick(v, 'eval')
-    err = [[abs(r['mount_deg'][i] - r['truth_mount_deg'][i]) for i in range(3)] for r in ev]
+    err = [[abs(x) for x in mount_error_deg(r['truth_mount_deg'], r['mount_deg'][:3])] for r in ev]
     sd = [[r['mount_deg'][3 + i] for i in range(3)] for r in ev]
     print(f'  {names[v]:<32} ({"pos only" if v.startswith("pos") else "pos+vel"}) |error| median / worst: ' +
           ', '.join(f'{ax} {q([e[i] for e in err], .5):.2f} / {max(e[i] for e in err):.2f}' for i, ax in enumerate(('x', 'y', 'z'))) +
