@@ -22,7 +22,8 @@
 # above twice the no-aid run's, and the median RMS ratio at most 1.25): the README says what is
 # not met of the full bars; with --level-start the median roll error <= 1 deg. VARIANTS="mount
 # pos-none pos-zupt" picks variants, SEEDS="3 18" seeds, SIM_EXTRA more nav-sim options (e.g.
-# "--accel-misalign-mrad 0 0 0 0 0 0 --gyro-misalign-mrad 0 0 0 0 0 0": orthogonal sensor axes).
+# "--accel-misalign-mrad 0 0 0 0 0 0 --gyro-misalign-mrad 0 0 0 0 0 0": orthogonal sensor axes),
+# KF_EXTRA more kf-fuse options for every variant.
 set -euo pipefail
 build=$1
 out=$2
@@ -74,7 +75,7 @@ print(*[round(math.degrees(x), 4) for x in v])")
       pos-zupt-mount) in=$w/pos.jsonl; extra+=(--zupt --nhc --estimate-mount) ;;
     esac
     # 4 outages and the stops are what the figures are about: the alignment is found by kf-fuse.
-    "$bin/kf-fuse" -i "$in" --preset consumer --drop-imu "${extra[@]}" -o "$w/kf.jsonl" 2>"$w/kf.err" || {
+    "$bin/kf-fuse" -i "$in" --preset consumer --drop-imu "${extra[@]}" ${KF_EXTRA:-} -o "$w/kf.jsonl" 2>"$w/kf.err" || {
       echo "seed $seed $v: kf-fuse failed:" >&2; cat "$w/kf.err" >&2; exit 1; }
     mount=$(sed -n 's/.*residual misalignment.* \(-\?[0-9.]*\) \(-\?[0-9.]*\) \(-\?[0-9.]*\) deg, std \([0-9.]*\) \([0-9.]*\) \([0-9.]*\) deg.*/[\1,\2,\3,\4,\5,\6]/p' "$w/kf.err")
     recov=$(grep -c "^kf-fuse: health: at" "$w/kf.err" || true)
