@@ -31,6 +31,7 @@ using link::MavCmd;
 using link::MavFrame;
 using link::MissionItemInt;
 using link::MissionType;
+using link::type_word;
 using std::chrono::milliseconds;
 
 namespace {
@@ -232,10 +233,6 @@ std::string join(const std::vector<std::string>& v, std::string_view sep) {
     std::string s;
     for (const auto& x : v) s += (s.empty() ? "" : std::string(sep)) + x;
     return s;
-}
-
-std::string type_word(MissionType t) {
-    return t == MissionType::fence ? "fence" : t == MissionType::rally ? "rally" : "mission";
 }
 
 class Session {

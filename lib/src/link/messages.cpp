@@ -436,6 +436,14 @@ std::string_view to_string(MissionType t) {
     return "";
 }
 
+std::string type_word(MissionType t) {
+    const std::string_view s = to_string(t);
+    if (s.empty()) return "type " + std::to_string(static_cast<int>(t));
+    std::string w(s);
+    for (char& c : w) c = static_cast<char>(c - 'A' + 'a');
+    return w;
+}
+
 std::string_view to_string(MavCmd c) {
     switch (c) {
         case MavCmd::nav_waypoint: return "NAV_WAYPOINT";

@@ -19,16 +19,6 @@ milliseconds left_until(Clock::time_point t) {
     return d.count() > 0 ? d : milliseconds(0);
 }
 
-std::string type_word(MissionType t) {
-    switch (t) {
-        case MissionType::mission: return "mission";
-        case MissionType::fence: return "fence";
-        case MissionType::rally: return "rally";
-        case MissionType::all: return "all";
-    }
-    return "type " + std::to_string(static_cast<int>(t));
-}
-
 std::string result_name(MissionResult r) {
     const auto s = to_string(r);
     return s.empty() ? "MAV_MISSION_RESULT " + std::to_string(static_cast<int>(r)) : "MAV_MISSION_" + std::string(s);

@@ -184,6 +184,8 @@ std::string_view to_string(MissionResult r);
 std::string_view to_string(MavResult r);
 std::string_view to_string(MissionType t);
 std::string_view to_string(MavCmd c);
+/// The plain word for messages: "mission", "fence", "rally", "all" ("type N" for another value).
+std::string type_word(MissionType t);
 
 // ---------------------------------------------------------------------------------------------
 // Messages. Members are in wire order. Defaults are the values a zero-extended payload gives.
