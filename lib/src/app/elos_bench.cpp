@@ -9,6 +9,7 @@
 #include "ohby/app/elos_plan.hpp"
 #include "ohby/app/streams.hpp"
 #include "ohby/core/error.hpp"
+#include "ohby/core/text.hpp"
 #include "ohby/io/stream.hpp"
 #include "ohby/plan/bench.hpp"
 #include "ohby/plan/movingai.hpp"
@@ -20,16 +21,6 @@ namespace {
 
 constexpr double kTolRel = 1e-6;   ///< relative tolerance on an optimum (widened to its printing)
 constexpr std::size_t kListed = 20;  ///< scenario lines named per message; --paths has them all
-
-bool ends_with(const std::string& s, const char* ext) {
-    const std::string e(ext);
-    return s.size() >= e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
-}
-
-std::string base_name(const std::string& path) {
-    const auto slash = path.find_last_of('/');
-    return slash == std::string::npos ? path : path.substr(slash + 1);
-}
 
 bool is_optimal_planner(plan::Algorithm a) { return a == plan::Algorithm::astar || a == plan::Algorithm::jps; }
 
@@ -50,15 +41,11 @@ std::string cells_text(const std::vector<plan::Cell>& cells, int dims) {
     return s;
 }
 
-const char* wire_status(plan::PlanStatus s) {
-    return s == plan::PlanStatus::invalid_endpoint ? "blocked_end" : plan::to_string(s);
-}
-
 }  // namespace
 
 int elos_bench(const ElosBenchOptions& opt, const cli::Common& common, core::Reporter& report) {
     if (opt.every < 1) throw core::UsageError("--every: must be at least 1");
-    const bool three_d = ends_with(opt.map, ".3dmap");
+    const bool three_d = core::ends_with(opt.map, ".3dmap");
     const auto t0 = std::chrono::steady_clock::now();
     const plan::Grid grid = three_d ? plan::load_movingai_3dmap(opt.map) : plan::load_movingai_map(opt.map);
     const plan::ScenarioSet set = three_d ? plan::load_movingai_3dscen(opt.scen) : plan::load_movingai_scen(opt.scen);
@@ -70,7 +57,7 @@ int elos_bench(const ElosBenchOptions& opt, const cli::Common& common, core::Rep
     } else {
         for (const std::string& a : opt.algos) algos.push_back(plan::parse_algorithm(a));
     }
-    const std::string name = base_name(opt.map);
+    const std::string name = core::base_name(opt.map);
     report.info(fmt::format("{}: map and {} scenarios loaded in {:.2f} s", name, set.scenarios.size(), load_s));
 
     // Sampling: every k-th line of the file, then at most N of them.
@@ -224,7 +211,7 @@ int elos_bench(const ElosBenchOptions& opt, const cli::Common& common, core::Rep
                 p.map = name;
                 p.line = s.line;
                 p.algo = plan::to_string(r.algorithm);
-                p.status = wire_status(q.status);
+                p.status = plan::wire_status(q.status);
                 p.start_x = s.start.x;
                 p.start_y = s.start.y;
                 p.goal_x = s.goal.x;

@@ -57,11 +57,6 @@ struct MissionOut {
     std::exception_ptr error;
 };
 
-const char* wire_status(plan::PlanStatus s) {
-    // The plan schema names an unusable end point "blocked_end".
-    return s == plan::PlanStatus::invalid_endpoint ? "blocked_end" : plan::to_string(s);
-}
-
 std::string quoted_id(const std::optional<std::string>& id) { return id ? fmt::format(" \"{}\"", *id) : std::string(); }
 
 Shape shape_of(const rec::Obstacle& o, const std::string& where) {
@@ -285,7 +280,7 @@ private:
                 }
                 rec::Plan p;
                 p.algo = route.direct ? "direct" : plan::to_string(r.algorithm);
-                p.status = wire_status(r.status);
+                p.status = plan::wire_status(r.status);
                 p.expanded = std::int64_t(r.expanded);
                 p.time_s = r.time_s;
                 std::int64_t inserted = 0;
@@ -310,7 +305,7 @@ private:
                 } else {
                     ++out.failed_legs;
                     out.warnings.push_back(fmt::format("{}: {}: leg from way-point {} to {}: {} {}{}", m.where, mname, a.seq,
-                                                       b.seq, plan::to_string(r.algorithm), wire_status(r.status),
+                                                       b.seq, plan::to_string(r.algorithm), plan::wire_status(r.status),
                                                        why.empty() ? "" : " (" + why + ")"));
                 }
                 push_wp(b);

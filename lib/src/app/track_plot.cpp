@@ -18,6 +18,7 @@
 
 #include "ohby/app/streams.hpp"
 #include "ohby/core/error.hpp"
+#include "ohby/core/text.hpp"
 #include "ohby/io/stream.hpp"
 #include "ohby/plan/geojson.hpp"
 #include "ohby/plot/plot.hpp"
@@ -26,14 +27,8 @@ namespace ohby::app {
 
 namespace {
 
-std::string base_name(const std::string& path) {
-    if (path == "-") return "stdin";
-    return std::filesystem::path(path).filename().string();
-}
-
-bool ends_with(const std::string& s, std::string_view suffix) {
-    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
+/// The input's name in the plot: its file name, "stdin" for -.
+std::string input_name(const std::string& path) { return path == "-" ? std::string("stdin") : core::base_name(path); }
 
 /// Obstacles and zones of a GeoJSON file as records (polygons and discs, heights rel. home).
 void add_geojson(plot::Scene& scene, const std::string& path) {
@@ -223,7 +218,7 @@ int track_plot(const TrackPlotOptions& opt, const cli::Common& common, core::Rep
     plot::Scene scene(opt.max_points);
     std::size_t skipped = 0, records = 0;
     for (const std::string& f : opt.obstacles) {
-        if (ends_with(f, ".geojson")) {
+        if (core::ends_with(f, ".geojson")) {
             add_geojson(scene, f);
             continue;
         }
@@ -237,7 +232,7 @@ int track_plot(const TrackPlotOptions& opt, const cli::Common& common, core::Rep
     std::string names;
     for (const std::string& f : inputs) {
         Input in = open_input(f, common, report);
-        scene.begin_input(base_name(f));
+        scene.begin_input(input_name(f));
         rec::Record r;
         while (in.reader->next(r)) {
             if (opt.from_s || opt.to_s) {
@@ -249,7 +244,7 @@ int track_plot(const TrackPlotOptions& opt, const cli::Common& common, core::Rep
             if ((++records & 0xffff) == 0) report.progress(double(records), 0, "records");
         }
         skipped += in.reader->skipped();
-        names += (names.empty() ? "" : ", ") + base_name(f);
+        names += (names.empty() ? "" : ", ") + input_name(f);
     }
     po.title = opt.title ? *opt.title : names;
     const std::string svg = scene.render(po);

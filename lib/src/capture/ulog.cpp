@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "ohby/core/error.hpp"
+#include "ohby/core/text.hpp"
 #include "ohby/core/units.hpp"
 #include "ohby/geo/wgs84.hpp"
 #include "ohby/math/rotation.hpp"
@@ -123,7 +124,6 @@ struct Ref {
 
 enum class Role { none, imu, gps, att, pos, lpos, mag, baro };
 
-bool ends_with(std::string_view s, std::string_view suf);
 
 /// One field of a dumped topic: a basic value, or (count > 0) a char array given as a string.
 struct DumpField {
@@ -140,7 +140,7 @@ std::vector<DumpField> dump_fields(const std::vector<Flat>& flat) {
         const Flat& f = flat[i];
         if (f.name.rfind("_padding", 0) == 0) continue;  // pyulog's ulog2csv leaves padding out
         const std::string_view first = "[0]";
-        if (f.type == Basic::chr && ends_with(f.name, first)) {
+        if (f.type == Basic::chr && core::ends_with(f.name, first)) {
             std::string base = f.name.substr(0, f.name.size() - first.size());
             std::size_t k = 1;
             while (i + k < flat.size() && flat[i + k].type == Basic::chr && flat[i + k].name == fmt::format("{}[{}]", base, k)) ++k;
@@ -259,13 +259,9 @@ std::string level_name(std::uint8_t l) {
     return "UNKNOWN";
 }
 
-bool ends_with(std::string_view s, std::string_view suf) {
-    return s.size() >= suf.size() && s.substr(s.size() - suf.size()) == suf;
-}
-
 std::string base_topic(const std::string& n) {
     const std::string_view gt = "_groundtruth";
-    return ends_with(n, gt) ? n.substr(0, n.size() - gt.size()) : n;
+    return core::ends_with(n, gt) ? n.substr(0, n.size() - gt.size()) : n;
 }
 
 class Decoder {

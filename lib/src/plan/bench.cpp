@@ -1,5 +1,6 @@
 // Benchmark harness over Moving AI scenarios: judging files, share solved, length ratio, time per query.
 #include "ohby/plan/bench.hpp"
+#include "ohby/core/text.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -14,11 +15,6 @@
 namespace ohby::plan {
 
 namespace {
-
-std::string base_name(const std::string& path) {
-    const auto slash = path.find_last_of("/\\");
-    return slash == std::string::npos ? path : path.substr(slash + 1);
-}
 
 std::string cell_str(Cell c, int dims) {
     std::string s = "(" + std::to_string(c.x) + "," + std::to_string(c.y);
@@ -63,8 +59,8 @@ const char* to_string(ScenarioFault f) noexcept {
 }
 
 ScenarioFault precheck_scenario(const Grid& grid, const Scenario& s, const std::string& map_name, std::string& why) {
-    if (!s.map.empty() && base_name(s.map) != base_name(map_name)) {
-        why = "scenario is for map \"" + s.map + "\", not " + base_name(map_name);
+    if (!s.map.empty() && core::base_name(s.map) != core::base_name(map_name)) {
+        why = "scenario is for map \"" + s.map + "\", not " + core::base_name(map_name);
         return ScenarioFault::other_map;
     }
     for (const Cell& c : {s.start, s.goal}) {

@@ -46,6 +46,11 @@ enum class PlanStatus {
 
 const char* to_string(Algorithm a) noexcept;
 const char* to_string(PlanStatus s) noexcept;
+/// The status as plan records name it (schemas/plan.schema.json): to_string, but "blocked_end"
+/// for invalid_endpoint.
+inline const char* wire_status(PlanStatus s) noexcept {
+    return s == PlanStatus::invalid_endpoint ? "blocked_end" : to_string(s);
+}
 /// "astar", "jps", "theta", "elos", "elos-complete" (throws core::UsageError naming the value).
 Algorithm parse_algorithm(std::string_view name);
 
