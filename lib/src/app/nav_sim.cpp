@@ -91,19 +91,19 @@ void expanded_points(const rec::Waypoint& w, const mission::Context& c, const si
         if (orbiting && it.command == mission::mav::nav_waypoint) p.speed_mps = orbit_mps;
         if (w.task.value_or("") == "mavlink") {
             // A raw NAV item: to where it is placed (mission::waypoints_from_items), held for a
-            // NAV_WAYPOINT's or NAV_LOITER_TIME's param1.
+            // NAV_WAYPOINT's or NAV_LOITER_TIME's param1; a NAV_LOITER_TURNS circles as below.
             if (it.command == mission::mav::nav_waypoint || it.command == mission::mav::nav_loiter_time)
                 p.hold_s = std::isnan(it.p[0]) ? 0.0 : std::max(0.0, it.p[0]);
-            points.push_back(p);
-            continue;
+        } else {
+            p.llh.lat_rad = mission::deg_to_rad(it.lat_deg);
+            p.llh.lon_rad = mission::deg_to_rad(it.lon_deg);
+            p.llh.h_m = it.frame == mission::mav::frame_global ? it.alt_m + opt.geoid_height_m : home_h_m + it.alt_m;
+            if (it.command == mission::mav::nav_loiter_time) p.hold_s = it.p[0];
         }
-        p.llh.lat_rad = mission::deg_to_rad(it.lat_deg);
-        p.llh.lon_rad = mission::deg_to_rad(it.lon_deg);
-        p.llh.h_m = it.frame == mission::mav::frame_global ? it.alt_m + opt.geoid_height_m : home_h_m + it.alt_m;
-        if (it.command == mission::mav::nav_loiter_time) p.hold_s = it.p[0];
-        if (it.command == mission::mav::nav_loiter_turns) {
+        if (it.command == mission::mav::nav_loiter_turns && !std::isnan(it.p[0]) && !std::isnan(it.p[2])) {
             p.loiter_turns = it.p[0];
             p.loiter_radius_m = std::abs(it.p[2]);
+            p.counter_clockwise = it.p[2] < 0.0;  // ArduPilot and PX4: a negative radius turns anticlockwise
             p.orbit_only = true;
         }
         points.push_back(p);

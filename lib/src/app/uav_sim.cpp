@@ -380,14 +380,15 @@ private:
 
     /// The flown path: the positions where the vehicle stopped or turned, with the time it
     /// arrived and the time it left (relative altitude above home).
-    /// An orbit (NAV_LOITER_TURNS with a radius) is one point at its centre carrying its turns
-    /// and radius, written as a loiter task (points round the circle, one per loop step,
-    /// made nav-sim stop at each: a truth thousands of seconds long that never came home).
+    /// An orbit (NAV_LOITER_TURNS with a radius) is one point at its centre carrying its turns,
+    /// radius and direction, written as that raw item (points round the circle, one per loop
+    /// step, made nav-sim stop at each: a truth thousands of seconds long that never came home).
     struct FlownPoint {
         double t_s = 0.0, lat_rad = 0.0, lon_rad = 0.0, alt_m = 0.0;
         double depart_s = std::numeric_limits<double>::quiet_NaN();
         double orbit_turns = 0.0;     ///< > 0: an orbit of this many turns about (lat, lon) [1]
-        double orbit_radius_m = 0.0;  ///< its radius (nav-sim circles clockwise either way) [m]
+        double orbit_radius_m = 0.0;  ///< its radius [m]
+        bool orbit_ccw = false;       ///< anticlockwise (the item's param3 < 0)
     };
 
     void stop_at(double t_s) {
@@ -416,11 +417,19 @@ private:
             w.lon_rad = p.lon_rad;
             w.alt_m = p.alt_m;
             if (p.orbit_turns > 0) {
-                // The orbit as a loiter task, which nav-sim flies as circles about the way-point
-                // (it does not fly a raw NAV_LOITER_TURNS item's circle: issue 20 note).
-                w.task = "loiter";
-                w.loiter_turns = p.orbit_turns;
-                w.radius_m = p.orbit_radius_m;
+                // The orbit as the raw NAV_LOITER_TURNS it was: nav-sim flies it as uav-sim did,
+                // from the circle's point nearest the vehicle, its turns and its way round (a loiter
+                // task would fly to the centre first, and clockwise only).
+                w.task = "mavlink";
+                w.command = mission::mav::nav_loiter_turns;
+                w.frame = mission::mav::frame_global_relative_alt;
+                w.param1 = p.orbit_turns;
+                w.param2 = 0.0;
+                w.param3 = p.orbit_ccw ? -p.orbit_radius_m : p.orbit_radius_m;
+                w.param4 = 0.0;
+                w.param5 = rad2deg(p.lat_rad);
+                w.param6 = rad2deg(p.lon_rad);
+                w.param7 = p.alt_m;
             } else if (left - p.t_s > 1e-3) {
                 w.hold_s = left - p.t_s;
             }
@@ -656,9 +665,9 @@ private:
             if (!fly_leg_to(elat, elon, alt, dt, 0.0)) return false;
             orbiting_ = true;
             orbit_left_rad_ = std::max(0.0f, it.param1) * 2.0 * pi;
-            // The orbit replaces the point where uav-sim joined the circle (nav-sim flies a loiter
-            // way-point to its centre and circles from there: the join point would be one more
-            // stop), and no point is kept where it ends (nav-sim ends on its own circle).
+            // The orbit replaces the point where uav-sim joined the circle (nav-sim joins it at
+            // the same point by itself: it would be one more stop), and no point is kept where it
+            // ends (nav-sim ends on its own circle).
             if (flown_.size() > 1 && std::abs(flown_.back().lat_rad - elat) < 1e-12 &&
                 std::abs(flown_.back().lon_rad - elon) < 1e-12 && std::abs(flown_.back().alt_m - alt) < 1e-6)
                 flown_.pop_back();
@@ -667,6 +676,7 @@ private:
             FlownPoint c{sim_t_ - dt, clat, clon, alt};
             c.orbit_turns = std::max(0.0f, it.param1);
             c.orbit_radius_m = r;
+            c.orbit_ccw = dir < 0;
             flown_.push_back(c);
             moving_ = true;
             event("orbit_started", EventInfo{static_cast<std::int64_t>(current_), {}, {}, {}, {}});

@@ -90,28 +90,29 @@ Motion mission_motion(const std::vector<MissionPoint>& pts, const MissionOptions
         hold(std::max(0.0, (L - ur * o.transition_s) / ur));
         advance(seg("hover", where));
     };
-    // Clockwise circles about `centre` (see the header): the start point is found from a trial
-    // of the entry (speed ramp, then turn-rate ramp) from rest at heading psi.
+    // Circles about `centre`, clockwise unless counter_clockwise (see the header): the start point
+    // is found from a trial of the entry (speed ramp, then turn-rate ramp) from rest at heading psi.
     auto loiter = [&](const MissionPoint& w, const Vector2d& centre, const Vector2d& next, double u_leg) {
+        const double dir = w.counter_clockwise ? -1.0 : 1.0;  // the sign of the yaw rate
         const double r = w.loiter_radius_m;
         const double u = std::min(u_leg, std::sqrt(r * core::g0_mps2 * std::tan(std::min(o.bank_rad, core::deg2rad(45.0)))));
         const double rate = u / r;
         const double turn = w.loiter_turns > 0.0 ? 2.0 * core::pi * w.loiter_turns : rate * w.loiter_s;
-        const double psi = bearing(centre, next) + 0.5 * core::pi;  // tangent heading at the start
+        const double psi = bearing(centre, next) + dir * 0.5 * core::pi;  // tangent heading at the start
         Motion trial(0.0, pts.front().llh, psi, 0.0);
         Segment sp = seg("speed", w.where);
         sp.speed_mps = u;
         trial.append(sp, mo);
         Segment ts = seg("turn", w.where);
-        ts.yaw_rate_radps = rate;
-        ts.turn_rad = turn;
+        ts.yaw_rate_radps = dir * rate;
+        ts.turn_rad = dir * turn;
         const double t_turn = trial.t_end_s();
         trial.append(ts, mo);
         const double t_steady = t_turn + o.transition_s;  // the rate has ramped in
         const Vector2d d = trial.displacement_m(0.0, t_steady);
         const double yaw_s = trial.at(t_steady).euler.yaw_rad;
         const Vector2d right(-std::sin(yaw_s), std::cos(yaw_s));  // [n, e] to the right of the heading
-        const Vector2d start = centre - (d + r * right);
+        const Vector2d start = centre - (d + r * dir * right);   // the centre on the inside of the turn
         straight_to(start, u_leg, w.where);
         yaw_to(psi, w.where);
         advance(sp);

@@ -34,6 +34,7 @@ struct MissionPoint {
     double loiter_turns = 0.0;    ///< > 0 (with loiter_radius_m): circles about the way-point after the hold [1]
     double loiter_s = 0.0;        ///< > 0 instead of loiter_turns: circle for this long [s]
     double loiter_radius_m = 0.0; ///< radius of those circles [m]
+    bool counter_clockwise = false; ///< circle the other way (MAVLink NAV_LOITER_TURNS with a negative radius)
     /// Land here (MAVLink NAV_LAND, and NAV_RETURN_TO_LAUNCH at home): fly to the way-point at the
     /// height the vehicle has, stop, descend vertically to llh.h_m, then rest for hold_s.
     bool land = false;
