@@ -8,6 +8,7 @@
 
 #include "ohby/cli/common.hpp"
 #include "ohby/core/report.hpp"
+#include "ohby/plan/clearance.hpp"
 
 namespace ohby::app {
 
@@ -31,7 +32,7 @@ struct UavSimOptions {
     double sensor_range_m = 30.0;        ///< camera range: obstacles nearer than this are mapped [m]
     std::string planner = "elos-complete"; ///< replanning algorithm (plan::parse_algorithm)
     double cell_m = 2.0;                 ///< replanning grid cell [m]
-    double clearance_m = 3.0;            ///< replanning inflation of mapped obstacles [m]
+    double clearance_m = plan::default_clearance_m;  ///< replanning inflation of mapped obstacles, as solve and elos-plan [m]
     bool replan_3d = false;              ///< replan in 3D (over or around), 26-connected layers
     double layer_m = 5.0;                ///< 3D replanning: layer height [m]
     double max_alt_m = 120.0;            ///< 3D replanning: highest altitude above home [m]
