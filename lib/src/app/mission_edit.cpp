@@ -386,28 +386,34 @@ std::string list_text(const mission::Document& d, const std::string& format) {
         return s;
     }
     if (format == "csv") {
-        std::string s = "id,lat_deg,lon_deg,alt_m,task\n";
+        std::string s = "id,lat_deg,lon_deg,alt_m,alt_ref,task\n";
         for (const auto& w : d.waypoints) {
-            s += fmt::format("{},{},{},{},{}\n", w.seq, rad_to_deg(w.lat_rad), rad_to_deg(w.lon_rad), w.alt_m, w.task.value_or("none"));
+            s += fmt::format("{},{},{},{},{},{}\n", w.seq, rad_to_deg(w.lat_rad), rad_to_deg(w.lon_rad), w.alt_m,
+                             w.alt_ref.value_or("home"), w.task.value_or("none"));
         }
         return s;
     }
     if (format != "table") throw core::UsageError(fmt::format("--format {}: expected table, csv or jsonl", format));
-    // Thesis Figure 12: ID, latitude, longitude, altitude, task.
-    std::string s = fmt::format("{:>4}  {:>12}  {:>13}  {:>9}  {}\n", "ID", "Latitude", "Longitude", "Altitude", "Task");
+    // Thesis Figure 12: ID, latitude, longitude, altitude, task; and what the altitude is above
+    // (home, amsl, ellipsoid: an imported home is often amsl, its items above home).
+    std::string s = fmt::format("{:>4}  {:>12}  {:>13}  {:>9}  {:<9}  {}\n", "ID", "Latitude", "Longitude", "Altitude", "Above",
+                                "Task");
     for (const auto& w : d.waypoints) {
         // A raw item shows its MAVLink command; a search or locate task its building.
         std::string task = w.task.value_or("none");
         if (task == "mavlink" && w.command) task += fmt::format(" {}", *w.command);
         if (w.object) task += " " + *w.object;
-        s += fmt::format("{:>4}  {:>12.7f}  {:>13.7f}  {:>9.2f}  {}\n", w.seq, rad_to_deg(w.lat_rad), rad_to_deg(w.lon_rad), w.alt_m,
-                         task);
+        s += fmt::format("{:>4}  {:>12.7f}  {:>13.7f}  {:>9.2f}  {:<9}  {}\n", w.seq, rad_to_deg(w.lat_rad),
+                         rad_to_deg(w.lon_rad), w.alt_m, w.alt_ref.value_or("home"), task);
     }
     if (!d.rallies.empty()) {
-        s += fmt::format("\nRally points\n{:>4}  {:>12}  {:>13}  {:>9}  {}\n", "ID", "Latitude", "Longitude", "Altitude", "Name");
+        s += fmt::format("\nRally points\n{:>4}  {:>12}  {:>13}  {:>9}  {:<9}  {}\n", "ID", "Latitude", "Longitude", "Altitude",
+                         "Above", "Name");
         for (const auto& r : d.rallies) {
-            s += fmt::format("{:>4}  {:>12.7f}  {:>13.7f}  {:>9.2f}{}\n", r.seq, rad_to_deg(r.lat_rad), rad_to_deg(r.lon_rad),
-                             r.alt_m, r.name ? "  " + *r.name : std::string());
+            std::string line = fmt::format("{:>4}  {:>12.7f}  {:>13.7f}  {:>9.2f}  {:<9}  {}", r.seq, rad_to_deg(r.lat_rad),
+                                           rad_to_deg(r.lon_rad), r.alt_m, r.alt_ref.value_or("home"), r.name.value_or(""));
+            line.erase(line.find_last_not_of(' ') + 1);
+            s += line + "\n";
         }
     }
     return s;
