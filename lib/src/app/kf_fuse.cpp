@@ -531,13 +531,6 @@ private:
         }
     }
 
-    /// A GNSS height for the barometer's bias, in stream order with the baro records.
-    void baro_height(const rec::Gps& g) {
-        if (!baro_) return;
-        const double sd = g.pos_d_std_m.value_or(opt_.gps_pos_std_m);
-        if (sd > 0.0) baro_->gnss_height(g.t_s - opt_.gps_delay_s, g.h_m, sd);
-    }
-
     void on_gps(const rec::Gps& g) {
         kf::GnssInput in;
         in.t_s = g.t_s;
@@ -597,7 +590,6 @@ private:
             } else {
                 if (const auto* m = std::get_if<rec::Mag>(&p.r)) on_mag(*m);
                 if (const auto* b = std::get_if<rec::Baro>(&p.r)) on_baro(*b);
-                if (const auto* g = std::get_if<rec::Gps>(&p.r)) baro_height(*g);
                 emit(p);
             }
             pending_.pop_front();

@@ -176,6 +176,7 @@ void Engine::gnss(const GnssInput& g) {
         f.course_from_positions = true;
     }
     if (!started_ && !attitude_given_ && !o_.init.expect_nav_state) consider_moving_start(f);
+    for (auto& a : aids_) a->on_gnss(f.fix);
     fixes_.push_back(f);
 }
 

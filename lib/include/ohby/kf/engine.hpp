@@ -160,6 +160,9 @@ public:
     int extra_index() const { return extra_index_; }
     /// Runs after every integrated sample; appends the updates it applied.
     virtual void after_sample(AidContext& ctx, std::vector<UpdateInfo>& updates) = 0;
+    /// Every gnss fix as the engine takes it, in input order: its time of validity (after the
+    /// delay) and its std as the filter will use it (scaled, float fixes inflated, floored).
+    virtual void on_gnss(const GpsFix& fix) { (void)fix; }
 
 private:
     int extra_index_ = -1;

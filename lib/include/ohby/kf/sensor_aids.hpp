@@ -92,6 +92,8 @@ public:
     void push(double t_s, double alt_m);
     /// A GNSS height of the vehicle [m] with its std [m] at its time of validity t_s.
     void gnss_height(double t_s, double h_m, double std_m);
+    /// The engine's fixes give the heights (with the std the filter uses: --gps-std-scale etc.).
+    void on_gnss(const GpsFix& fix) override { gnss_height(fix.t_s, fix.llh.h_m, fix.pos_std_n.z()); }
     void after_sample(AidContext& ctx, std::vector<UpdateInfo>& updates) override;
     BaroAidStats stats() const;
 
