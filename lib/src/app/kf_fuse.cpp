@@ -163,8 +163,14 @@ kf::EngineOptions engine_options(KfFuseOptions& opt, core::Reporter& report) {
     if (opt.init_source != "auto" && opt.init_source != "nav" && opt.init_source != "align") {
         throw core::UsageError(fmt::format("--init-source {}: expected auto, nav or align", opt.init_source));
     }
-    i.use_nav_state = opt.init_source != "align" && !attitude_given;
-    i.expect_nav_state = opt.init_source == "nav";
+    if (opt.init_source == "nav" && attitude_given) {
+        throw core::UsageError("--init-source nav starts from the stream's nav record: not with --roll-deg --pitch-deg "
+                               "--yaw-deg");
+    }
+    using NavStart = kf::InitOptions::NavStart;
+    i.nav_start = opt.init_source == "nav" ? NavStart::required
+                  : opt.init_source == "align" || attitude_given ? NavStart::never
+                                                                 : NavStart::if_first;
     i.align_accel_tol_mps2 = opt.align_accel_tol_mps2;
     i.align_gyro_tol_radps = deg2rad(opt.align_gyro_tol_dps);
     i.max_yaw_std_rad = deg2rad(opt.max_yaw_std_deg);

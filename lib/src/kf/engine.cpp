@@ -114,7 +114,7 @@ void Engine::emit_nav(const Solution& s) {
 }
 
 void Engine::nav_state(const InitialState& s) {
-    if (!started_ && !init_nav_ && o_.init.use_nav_state) init_nav_ = s;
+    if (!started_ && !init_nav_ && o_.init.nav_start != InitOptions::NavStart::never) init_nav_ = s;
 }
 
 void Engine::gnss(const GnssInput& g) {
@@ -175,7 +175,7 @@ void Engine::gnss(const GnssInput& g) {
         f.course_std_rad = v_fit > 0 ? *motion_.fit_speed_std_mps / v_fit : 1e9;
         f.course_from_positions = true;
     }
-    if (!started_ && !attitude_given_ && !o_.init.expect_nav_state) consider_moving_start(f);
+    if (!started_ && !attitude_given_ && o_.init.nav_start != InitOptions::NavStart::required) consider_moving_start(f);
     for (auto& a : aids_) a->on_gnss(f.fix);
     fixes_.push_back(f);
 }
@@ -352,8 +352,8 @@ void Engine::finish() {
                          "(--yaw-speed-mps); the heading is a guess with a 60 deg std", o_.init.yaw_speed_mps));
     }
     if (started_) return;
-    if (o_.init.expect_nav_state && !init_nav_) {
-        throw core::DataError("the stream is ins-run's but has no nav record of source ins to start from; give "
+    if (o_.init.nav_start == InitOptions::NavStart::required && !init_nav_) {
+        throw core::DataError("no nav record of source ins to start from (an ins-run stream, or --init-source nav); give "
                               "--init-source align to align again");
     }
     if (aligning_) {
@@ -377,7 +377,7 @@ void Engine::try_start(const ins::ImuSample& s) {
         step(s);
         return;
     }
-    if (o_.init.expect_nav_state) return;  // ins-run's stream: its first nav record comes after its window
+    if (o_.init.nav_start == InitOptions::NavStart::required) return;  // its first nav record comes after its window
     if (attitude_given_) {
         if (!pos_) return;
         report_.warn(say("initial state at t = {} s: the attitude given, position from {}", sample_start_s_,

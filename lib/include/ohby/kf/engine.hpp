@@ -42,8 +42,11 @@ struct InitOptions {
     double align_min_s = 2.0;                    ///< shortest still window that motion may end [s]
     double align_accel_tol_mps2 = 0.3;           ///< absolute motion test on block-mean |f| - g [m/s^2]
     double align_gyro_tol_radps = core::deg2rad(1.0);  ///< absolute motion test on block-mean |w| [rad/s]
-    bool use_nav_state = true;                   ///< start from a nav_state() when one comes
-    bool expect_nav_state = false;               ///< the stream carries one (ins-run): do not align, wait for it
+    /// Starting from a nav_state() (ins-run's first nav record): never (align, or the attitude
+    /// given), when one comes before the filter starts otherwise, or required (ins-run's stream,
+    /// --init-source nav: do not align, wait for it; finish() names its absence).
+    enum class NavStart { never, if_first, required };
+    NavStart nav_start = NavStart::if_first;
     std::optional<Eigen::Vector3d> v_eb_n;       ///< initial velocity with a given attitude [m/s, n]
     double max_yaw_std_rad = core::deg2rad(5.0);  ///< gyrocompass only below this expected error [rad]
     double yaw_speed_mps = 5.0;                  ///< unknown yaw: from the gnss course above this speed [m/s]
@@ -180,8 +183,10 @@ public:
     /// End of input: throws core::DataError when the filter never started (naming why).
     void finish();
     /// The stream carries an initial state (ins-run's): wait for it instead of aligning, unless
-    /// InitOptions::use_nav_state is off.
-    void expect_nav_state() { o_.init.expect_nav_state = o_.init.use_nav_state; }
+    /// InitOptions::nav_start is never.
+    void expect_nav_state() {
+        if (o_.init.nav_start == InitOptions::NavStart::if_first) o_.init.nav_start = InitOptions::NavStart::required;
+    }
     /// Adds an aid, run after the built-in ones (before the first imu sample: its extra states
     /// join the filter).
     void add_aid(std::unique_ptr<Aid> aid);
