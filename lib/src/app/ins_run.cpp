@@ -287,14 +287,8 @@ private:
 
     /// The still-window search (shared with kf-fuse): --align-s is the longest window.
     ins::StillFinder::Options finder_options() const {
-        ins::StillFinder::Options fo;
-        fo.max_s = opt_.align_s;
-        fo.min_s = std::min(opt_.align_min_s, opt_.align_s);
-        fo.search_s = std::max(opt_.align_s, 30.0);
-        fo.test.accel_tol_mps2 = opt_.align_accel_tol_mps2;
-        fo.test.gyro_tol_radps = deg2rad(opt_.align_gyro_tol_dps);
-        if (pos_) fo.test.g_mps2 = geo::normal_gravity_mps2(pos_->lat_rad, pos_->h_m);
-        return fo;
+        return ins::still_finder_options(opt_.align_s, opt_.align_min_s, opt_.align_accel_tol_mps2,
+                                         deg2rad(opt_.align_gyro_tol_dps), pos_);
     }
 
     void finish_alignment() {
@@ -309,11 +303,7 @@ private:
         if (opt_.yaw_deg) {
             a.euler = ins::level(window.mean_f_ib_b(), *pos_, deg2rad(*opt_.yaw_deg));
         } else {
-            const double n = static_cast<double>(window.samples());
-            const Eigen::Vector3d noise = window.w_std_radps() / std::sqrt(n);
-            // The measured rate at rest should be the Earth rate; what differs is gyro error.
-            const double residual = std::abs(window.mean_w_ib_b().norm() - geo::wgs84::omega_ie_radps);
-            const double err = std::max({residual, noise.norm(), core::dph2radps(opt_.align_gyro_bias_dph)});
+            const double err = ins::gyrocompass_error_radps(window, core::dph2radps(opt_.align_gyro_bias_dph));
             a = ins::gyrocompass(window.mean_w_ib_b(), window.mean_f_ib_b(), *pos_, err);
             if (rad2deg(a.yaw_std_rad) > opt_.max_yaw_std_deg) {
                 throw core::DataError(reader_->where(), fmt::format(

@@ -255,6 +255,24 @@ math::Euler level_to(const Eigen::Vector3d& f, const Eigen::Vector3d& f_n_target
     return e;
 }
 
+double gyrocompass_error_radps(const StaticWindow& window, double gyro_bias_std_radps) {
+    const double n = static_cast<double>(window.samples());
+    const double residual = std::abs(window.mean_w_ib_b().norm() - geo::wgs84::omega_ie_radps);
+    return std::max({residual, (window.w_std_radps() / std::sqrt(n)).norm(), gyro_bias_std_radps});
+}
+
+StillFinder::Options still_finder_options(double align_s, double align_min_s, double accel_tol_mps2,
+                                          double gyro_tol_radps, const std::optional<geo::Llh>& pos) {
+    StillFinder::Options fo;
+    fo.max_s = align_s;
+    fo.min_s = std::min(align_min_s, align_s);
+    fo.search_s = std::max(align_s, 30.0);
+    fo.test.accel_tol_mps2 = accel_tol_mps2;
+    fo.test.gyro_tol_radps = gyro_tol_radps;
+    if (pos) fo.test.g_mps2 = geo::normal_gravity_mps2(pos->lat_rad, pos->h_m);
+    return fo;
+}
+
 Alignment gyrocompass(const Eigen::Vector3d& mean_w, const Eigen::Vector3d& mean_f, const geo::Llh& llh,
                       double gyro_err_radps) {
     const Eigen::Vector3d f_n = -geo::gravity_n(llh);

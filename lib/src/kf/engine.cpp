@@ -407,14 +407,8 @@ void Engine::align(const ins::ImuSample& s) {
     const InitOptions& io = o_.init;
     aligning_ = true;
     if (!finder_) {
-        ins::StillFinder::Options fo;
-        fo.max_s = io.align_s;
-        fo.min_s = std::min(io.align_min_s, io.align_s);
-        fo.search_s = std::max(io.align_s, 30.0);
-        fo.test.accel_tol_mps2 = io.align_accel_tol_mps2;
-        fo.test.gyro_tol_radps = io.align_gyro_tol_radps;
-        if (pos_) fo.test.g_mps2 = geo::normal_gravity_mps2(pos_->lat_rad, pos_->h_m);
-        finder_ = std::make_unique<ins::StillFinder>(fo);
+        finder_ = std::make_unique<ins::StillFinder>(ins::still_finder_options(io.align_s, io.align_min_s, io.align_accel_tol_mps2,
+                                                                               io.align_gyro_tol_radps, pos_));
     }
     const ins::StillFinder::State state = finder_->add(s);
     if (state == ins::StillFinder::State::failed) {
@@ -436,9 +430,7 @@ void Engine::align(const ins::ImuSample& s) {
     if (io.yaw_rad) {
         e.yaw_rad = *io.yaw_rad;
     } else {
-        const double n = static_cast<double>(window.samples());
-        const double err = std::max({std::abs(window.mean_w_ib_b().norm() - geo::wgs84::omega_ie_radps),
-                                     (window.w_std_radps() / std::sqrt(n)).norm(), noise.gyro_bias_std_radps});
+        const double err = ins::gyrocompass_error_radps(window, noise.gyro_bias_std_radps);
         const ins::Alignment a = ins::gyrocompass(window.mean_w_ib_b(), window.mean_f_ib_b(), *pos_, err);
         if (a.yaw_std_rad <= io.max_yaw_std_rad) {
             e = a.euler;

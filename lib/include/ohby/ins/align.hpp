@@ -178,6 +178,17 @@ math::Euler level_to(const Eigen::Vector3d& mean_f_ib_b, const Eigen::Vector3d& 
 Alignment gyrocompass(const Eigen::Vector3d& mean_w_ib_b, const Eigen::Vector3d& mean_f_ib_b, const geo::Llh& llh,
                       double gyro_err_radps);
 
+/// The gyro error that bounds gyrocompassing on a still window (ins-run and kf-fuse): the larger
+/// of the mean rate's departure from the Earth rate (| |mean w| - omega_ie |, gyro error), the
+/// mean's noise (per-axis std / sqrt(n)) and the gyros' bias std [rad/s].
+double gyrocompass_error_radps(const StaticWindow& window, double gyro_bias_std_radps);
+
+/// The still-window search of an alignment (ins-run and kf-fuse): align_s the longest window,
+/// align_min_s the shortest that motion may end, searched for max(align_s, 30 s); the absolute
+/// tolerances of the block means; gravity at `pos` when it is known.
+StillFinder::Options still_finder_options(double align_s, double align_min_s, double accel_tol_mps2,
+                                          double gyro_tol_radps, const std::optional<geo::Llh>& pos);
+
 /// Maps sensor axes to body axes: w_b = C_s_b * (A * w_s), where A is a signed permutation from
 /// an axis map such as "-x,-y,-z" or "y,x,-z" (body x,y,z = the listed sensor axes), and C_s_b
 /// the mounting rotation from roll/pitch/yaw of the sensor relative to the body.
