@@ -207,7 +207,8 @@ std::string_view state_name(link::MissionState s) {
 /// A place the pre-flight check compares: the vehicle's home or position. [rad]
 struct Place {
     double lat_rad = 0.0, lon_rad = 0.0;
-    std::string what;  ///< "home (HOME_POSITION)", "position (GLOBAL_POSITION_INT)"
+    std::string what;   ///< "home (HOME_POSITION)", "position (GLOBAL_POSITION_INT)"
+    double alt_m = 0.0; ///< above home [m]
 };
 
 /// Straight-line distance between two points on the ellipsoid (heights 0), through ECEF
@@ -217,17 +218,6 @@ double distance_m(double lat1_rad, double lon1_rad, double lat2_rad, double lon2
 }
 
 std::string distance_text(double d_m) { return d_m >= 10000.0 ? fmt::format("{:.1f} km", d_m / 1000.0) : fmt::format("{:.0f} m", d_m); }
-
-/// Point in polygon by ray casting in latitude and longitude unwrapped about the point.
-bool inside_polygon(const std::vector<rec::LatLon>& poly, double lat, double lon) {
-    bool in = false;
-    for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-        const double yi = poly[i].lat_rad, yj = poly[j].lat_rad;
-        const double xi = geo::unwrap_lon_rad(poly[i].lon_rad, lon), xj = geo::unwrap_lon_rad(poly[j].lon_rad, lon);
-        if ((yi > lat) != (yj > lat) && lon < xi + (xj - xi) * (lat - yi) / (yj - yi)) in = !in;
-    }
-    return in;
-}
 
 std::string join(const std::vector<std::string>& v, std::string_view sep) {
     std::string s;
@@ -752,7 +742,8 @@ private:
         std::optional<Place> home, pos;
         if (t.home) home = Place{from_e7(t.home->lat_degE7), from_e7(t.home->lon_degE7), "home (HOME_POSITION)"};
         if (t.position)
-            pos = Place{from_e7(t.position->lat_degE7), from_e7(t.position->lon_degE7), "position (GLOBAL_POSITION_INT)"};
+            pos = Place{from_e7(t.position->lat_degE7), from_e7(t.position->lon_degE7), "position (GLOBAL_POSITION_INT)",
+                        t.position->relative_alt_mm * 1e-3};
         const std::optional<Place>& first = starting ? home : pos;
         const std::optional<Place>& second = starting ? pos : home;
         const Place* ref = first ? &*first : second ? &*second : nullptr;
@@ -780,10 +771,9 @@ private:
             }
             for (const auto& z : plan.nofly) {
                 if (!z.strict.value_or(true)) continue;
-                bool in = false;
-                if (z.polygon.size() >= 3) in = inside_polygon(z.polygon, p.lat_rad, p.lon_rad);
-                else if (const auto b = mission::nofly_box(z)) in = b->contains(p.lat_rad, p.lon_rad);
-                if (in)
+                // Validate's test on the zone's prism: a vehicle on the ground is not in a zone
+                // that begins above it.
+                if (mission::inside_nofly(z, p.lat_rad, p.lon_rad, p.alt_m))
                     problems.push_back(fmt::format("the vehicle's {} ({}) is inside the no-fly zone{}", p.what,
                                                    at(p.lat_rad, p.lon_rad), z.id ? " \"" + *z.id + "\"" : std::string()));
             }

@@ -115,6 +115,19 @@ std::vector<rec::LatLon> nofly_outline(const rec::Nofly& z) {
     return {};
 }
 
+bool inside_nofly(const rec::Nofly& z, double lat_rad, double lon_rad, double alt_m) {
+    const std::vector<rec::LatLon> outline = nofly_outline(z);
+    if (outline.size() < 3) return false;
+    const geo::LocalNed f({lat_rad, lon_rad, 0.0});
+    plan::Prism prism;
+    std::vector<Vec2> ring;
+    for (const auto& p : outline) ring.push_back(ne(f, p.lat_rad, p.lon_rad));
+    prism.polygons.push_back(std::move(ring));
+    prism.bottom_m = z.bottom_m.value_or(-std::numeric_limits<double>::infinity());
+    prism.top_m = z.top_m.value_or(std::numeric_limits<double>::infinity());
+    return plan::too_close(prism, plan::PathPoint{Vec2::Zero(), alt_m}, 0.0);
+}
+
 Document make_new(const std::string& name, rec::Waypoint home, double north_m, double east_m) {
     Document d;
     rec::Mission m;

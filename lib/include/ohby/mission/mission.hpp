@@ -47,6 +47,10 @@ std::string box_problem(const geo::LatLonBox& b);
 std::vector<rec::LatLon> box_corners(const geo::LatLonBox& b);
 /// The outline of a no-fly zone: its polygon, else its box's corners; empty when it has neither.
 std::vector<rec::LatLon> nofly_outline(const rec::Nofly& z);
+/// True when the point (alt_m above home) is inside the zone: its outline (nofly_outline) from
+/// its bottom_m to its top_m, by validate's test (plan::too_close without clearance) in the
+/// tangent plane at the point. A zone without an outline contains nothing.
+bool inside_nofly(const rec::Nofly& z, double lat_rad, double lon_rad, double alt_m);
 
 /// A new mission named `name` with home `home` (seq 0) and an envelope centred on it.
 Document make_new(const std::string& name, rec::Waypoint home, double north_m = default_envelope_m,
