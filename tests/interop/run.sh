@@ -108,10 +108,19 @@ expect 75 noclear "MAV_CMD_NAV_RETURN_TO_LAUNCH was sent anyway and acknowledged
 python3 "$here/check.py" commands noclear.log 300 193:0 20
 kill $VPID
 echo "ok cancel --rtl: the RTL goes out though MISSION_CLEAR_ALL is not acknowledged (exit 75, said so)"
+start_vehicle nopause --ignore-pause
+mu start -i "$mission"
+set +e; mu --timeout-ms 200 cancel 2> nopause.err; status=$?; set -e
+expect 75 nopause "failed step: pause (MAV_CMD_DO_PAUSE_CONTINUE 0)"
+# the clear went on after the unanswered pause: what the vehicle holds comes from a download, not
+# "its mission, unchanged"
+grep -q "unchanged" nopause.err && { echo "FAIL nopause: the cleared mission reported unchanged:" >&2; cat nopause.err >&2; exit 1; }
+kill $VPID
+echo "ok cancel: a vehicle that ignores the pause is cleared anyway, and the report says what it holds (exit 75)"
 start_vehicle silent --silent-mid-transfer-s 4
 set +e; mu start -i "$mission" 2> silent.err; status=$?; set -e
 expect 69 silent "vehicle silent for"
 expect 69 silent "failed step: mission upload; the vehicle holds unknown"
 kill $VPID
 echo "ok silent mid-transfer: exit 69, the step and the unknown state named"
-echo "ok interop: download, start (mission, fence, rally), stop, continue, cancel --rtl, signing, vehicles without fence protocol, position stream or clear ACK, and a silent one, against node-mavlink"
+echo "ok interop: download, start (mission, fence, rally), stop, continue, cancel --rtl, signing, vehicles without fence protocol, position stream, pause or clear ACK, and a silent one, against node-mavlink"

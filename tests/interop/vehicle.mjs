@@ -36,6 +36,7 @@
 //   --drop P --seed N      drops each datagram, in and out, with probability P (seeded: runs
 //                          repeat for the same traffic)
 //   --ignore-clear-all     MISSION_CLEAR_ALL is neither carried out nor acknowledged
+//   --ignore-pause         DO_PAUSE_CONTINUE 0 (pause) is neither carried out nor acknowledged
 import dgram from 'node:dgram';
 import fs from 'node:fs';
 import { PassThrough } from 'node:stream';
@@ -44,7 +45,7 @@ import {
 } from 'node-mavlink';
 import * as standard from 'mavlink-mappings/dist/lib/standard.js';
 
-const FLAGS = new Set(['no-mission-types', 'no-autopilot-version', 'no-position', 'ignore-clear-all']);
+const FLAGS = new Set(['no-mission-types', 'no-autopilot-version', 'no-position', 'ignore-clear-all', 'ignore-pause']);
 const args = Object.fromEntries(process.argv.slice(2).reduce((acc, a, i, all) => {
   if (a.startsWith('--')) acc.push([a.slice(2), FLAGS.has(a.slice(2)) ? true : all[i + 1]]);
   return acc;
@@ -57,6 +58,7 @@ const noTypes = !!args['no-mission-types'];
 const noVersion = !!args['no-autopilot-version'];
 const noPosition = !!args['no-position'];
 const ignoreClear = !!args['ignore-clear-all'];
+const ignorePause = !!args['ignore-pause'];
 const silentS = Number(args['silent-mid-transfer-s'] || 0);
 const dropP = Number(args.drop || 0);
 const [homeLat, homeLon] = (args.home || '45,10').split(',').map(Number);
@@ -228,6 +230,7 @@ function command(packet, d) {
       state = 3; armed = true;
       break;
     case 193:  // MAV_CMD_DO_PAUSE_CONTINUE
+      if (d._param1 === 0 && ignorePause) { log({ event: 'pause_ignored' }); return; }
       if (d._param1 === 0 && state === 3) state = 4;
       else if (d._param1 === 1 && (state === 4 || state === 2) && missions[0].length) { state = 3; armed = true; }
       break;

@@ -358,9 +358,8 @@ public:
                 return false;
             }
         };
-        if (attempt("pause (MAV_CMD_DO_PAUSE_CONTINUE 0)",
-                    [&] { confirmed([&] { client_->pause(); }, link::MissionState::paused); }))
-        mission_touched_ = true;
+        attempt("pause (MAV_CMD_DO_PAUSE_CONTINUE 0)", [&] { confirmed([&] { client_->pause(); }, link::MissionState::paused); });
+        mission_touched_ = true;  // the clear is begun next, whether or not the pause was confirmed
         attempt("clear (MISSION_CLEAR_ALL)", [&] { clear_confirmed(); });
         bool rtl = false;
         if (opt_.rtl) rtl = attempt("MAV_CMD_NAV_RETURN_TO_LAUNCH", [&] { client_->return_to_launch(); });
