@@ -496,8 +496,7 @@ void Engine::update_level_start() {
     const Eigen::Vector3d e_d(0.0, 0.0, 1.0), u_b = C_n_b * e_d;
     Observation obs;
     obs.name = "level";
-    obs.axes = {"x", "y", "z"};  // the body's down axis in body axes: about -pitch and roll
-    obs.units = {"rad", "rad", "si"};
+    obs.units = {"rad", "rad", "si"};  // x, y of the body's down axis in body axes: about -pitch and roll
     obs.residual = u_b.head<2>();
     obs.H = Eigen::MatrixXd::Zero(2, filter_->states());
     obs.H.block<2, 3>(0, idx::dphi_n) = (C_n_b * math::skew(e_d)).topRows<2>();
@@ -555,9 +554,7 @@ void Engine::predict(const ins::ImuSample& s) {
         const ins::Strapdown& ins = filter_->ins();
         if (!noise_set_) set_still_noise(measured_rest_, s.dt_s);
         update_rest_noise(s);
-        const double g = geo::normal_gravity_mps2(ins.state().llh.lat_rad, ins.state().llh.h_m);
-        motion_.still_now = motion_.still.add(ins.w_ib_b(), ins.f_ib_b(), s.dt_s,
-                                              ins.state().q_b_n.conjugate() * Eigen::Vector3d(0.0, 0.0, -g));
+        motion_.still_now = motion_.still.add(ins.w_ib_b(), ins.f_ib_b(), s.dt_s, ins.state());
         motion_.stationary_update = false;
         AidContext ctx{*filter_, s, motion_, o_.noise, report_};
         for (auto& a : aids_) {

@@ -772,7 +772,7 @@ StillDetector::StillDetector(double window_s, double block_s)
 }
 
 bool StillDetector::add(const Eigen::Vector3d& w_ib_b, const Eigen::Vector3d& f_ib_b, double dt_s,
-                        const Eigen::Vector3d& rest_f_b) {
+                        const ins::NavState& nav) {
     ins::ImuSample s;
     s.dt_s = dt_s;
     s.w_ib_b = w_ib_b;
@@ -782,8 +782,8 @@ bool StillDetector::add(const Eigen::Vector3d& w_ib_b, const Eigen::Vector3d& f_
     const double dur = b.samples * dt_s;
     // Against gravity in the attitude, not |f| against g: a vehicle pulling away changes |f| in the
     // second order only, and a still stretch that began as it did would follow its acceleration.
-    test_.rest_f_b = rest_f_b;
-    test_.g_mps2 = rest_f_b.norm();
+    const double g = geo::normal_gravity_mps2(nav.llh.lat_rad, nav.llh.h_m);
+    test_.rest_f_b = nav.q_b_n.conjugate() * Eigen::Vector3d(0.0, 0.0, -g);
     const bool first = still_s_ == 0.0;
     why_ = first ? test_.motion(b, b.mean_w, b.mean_f, noise_)
                  : test_.motion(b, Eigen::Vector3d(sum_w_ / still_s_), Eigen::Vector3d(sum_f_ / still_s_), noise_);

@@ -2,6 +2,7 @@
 #include "ohby/link/messages.hpp"
 
 #include <cstring>
+#include <cctype>
 #include <string>
 #include <type_traits>
 
@@ -440,7 +441,7 @@ std::string type_word(MissionType t) {
     const std::string_view s = to_string(t);
     if (s.empty()) return "type " + std::to_string(static_cast<int>(t));
     std::string w(s);
-    for (char& c : w) c = static_cast<char>(c - 'A' + 'a');
+    for (char& c : w) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     return w;
 }
 

@@ -182,8 +182,7 @@ TEST_CASE("zero-velocity and zero-rate updates while static hold the position an
     still.set_noise(rest);
     for (std::size_t k = 0; k < d.imu.size(); ++k) {
         f->predict(d.imu[k]);
-        const bool is_still = still.add(f->ins().w_ib_b(), f->ins().f_ib_b(), d.imu[k].dt_s,
-                                       f->ins().state().q_b_n.conjugate() * Eigen::Vector3d(0, 0, -9.8));
+        const bool is_still = still.add(f->ins().w_ib_b(), f->ins().f_ib_b(), d.imu[k].dt_s, f->ins().state());
         if (is_still && k % 20 == 0) {
             REQUIRE(f->update_zupt(0.01).accepted);
             f->update_zaru(still.mean_w_ib_b(), core::dph2radps(20.0));
@@ -205,11 +204,12 @@ TEST_CASE("the stillness detector sees a vibrating car pull away smoothly, even 
     // gravity in the attitude. It must call the motion before the acceleration passes its
     // tolerance by more than a block's growth, and never be still again while it accelerates (the
     // old |f| test was: 1.5 s in, and a fresh detector saw the motion at 0.67 m/s).
-    const double dt = 0.005, jerk = 0.6, g = 9.80665;
+    ins::NavState level;  // level, at rest, at 45 deg latitude
+    level.llh = geo::Llh{core::deg2rad(45.0), 0.0, 0.0};
+    const double dt = 0.005, jerk = 0.6, g = geo::normal_gravity_mps2(level.llh.lat_rad, level.llh.h_m);
     ins::RestNoise rest;
     rest.w_std_radps.setConstant(core::deg2rad(1.0));
     rest.f_std_mps2.setConstant(0.3);
-    const Eigen::Vector3d rest_f_b(0.0, 0.0, -g);  // level
     std::mt19937 rng(7);
     std::normal_distribution<double> n01;
     for (const double still_before_s : {20.0, 0.0}) {
@@ -224,7 +224,7 @@ TEST_CASE("the stillness detector sees a vibrating car pull away smoothly, even 
             for (int i = 0; i < 3; ++i) f[i] = 0.3 * n01(rng);
             for (int i = 0; i < 3; ++i) w[i] = core::deg2rad(1.0) * n01(rng);
             f += Eigen::Vector3d(a, 0.0, -g);
-            const bool is_still = still.add(w, f, dt, rest_f_b);
+            const bool is_still = still.add(w, f, dt, level);
             if (t > 0 && was_still && !is_still && moved_at_s < 0) {
                 moved_at_s = t;
                 v_at_detect = v;

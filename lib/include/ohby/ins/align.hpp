@@ -81,8 +81,9 @@ struct RestNoise {
 /// still when its mean rate and specific force stay within k sigma / sqrt(n) + floor of the
 /// reference (sigma the rest noise per sample, n the block's samples), its scatter within
 /// burst_factor times the rest noise (+ floor), its mean |w| below the gyro tolerance and its mean
-/// |f| (or, the attitude known, f) within the accel tolerance of g, each tolerance raised to k sigma / sqrt(n) + floor when
-/// the noise is larger (a vibrating vehicle).
+/// |f| within the accel tolerance of g (the attitude known: f within it of gravity in the
+/// attitude, rest_f_b), each tolerance raised to k sigma / sqrt(n) + floor when the noise is
+/// larger (a vibrating vehicle).
 struct StillTest {
     double k_sigma = 5.0;                              ///< [1]
     double burst_factor = 3.0;                         ///< [1]

@@ -274,9 +274,10 @@ public:
     ins::StillTest& test() { return test_; }
     void set_noise(const ins::RestNoise& n) { noise_ = n; }
     const ins::RestNoise& noise() const { return noise_; }
-    /// Adds a compensated sample; returns true while the last window_s were still. rest_f_b: the
-    /// specific force at rest in the attitude, C_n_b^T (0, 0, -g) [m/s^2, b].
-    bool add(const Eigen::Vector3d& w_ib_b, const Eigen::Vector3d& f_ib_b, double dt_s, const Eigen::Vector3d& rest_f_b);
+    /// Adds a compensated sample; returns true while the last window_s were still. `nav`: the
+    /// INS state after it, whose attitude and position give the specific force at rest,
+    /// C_n_b^T (0, 0, -g), at each block's end.
+    bool add(const Eigen::Vector3d& w_ib_b, const Eigen::Vector3d& f_ib_b, double dt_s, const ins::NavState& nav);
     /// Mean rate over the current still stretch [rad/s, b].
     Eigen::Vector3d mean_w_ib_b() const { return still_s_ > 0 ? Eigen::Vector3d(sum_w_ / still_s_) : Eigen::Vector3d::Zero(); }
     double still_s() const { return still_s_; }
