@@ -730,7 +730,8 @@ std::string kf_fuse_presets_help() {
     std::string s = fmt::format(
         "Noise presets (--preset; the grades are nav-sim's --imu-grade of the same name; then --config, then\n"
         "the noise options override single values). GM: Gauss-Markov bias std with its correlation time;\n"
-        "turn-on: initial bias std; SF: scale-factor std (21 states); level, yaw: initial attitude std.\n"
+        "turn-on: initial bias std (for the accelerometers with the axes' misalignment x g, which reads as a\n"
+        "bias under gravity); SF: scale-factor std (21 states); level, yaw: initial attitude std.\n"
         "  {:<10} {:>7} {:>8} {:>8} {:>6} {:>7} {:>6} {:>8} {:>7} {:>7} {:>6} {:>6}\n"
         "  {:<10} {:>7} {:>8} {:>8} {:>6} {:>7} {:>6} {:>8} {:>7} {:>7} {:>6} {:>6}\n",
         "preset", "ARW", "VRW", "gyro GM", "tau", "acc GM", "tau", "turn-on", "turn-on", "SF", "level", "yaw",

@@ -826,7 +826,12 @@ Noise from_grade(const sim::ImuGrade& g) {
     n.accel_bias_std_mps2 = g.accel_bias_instability_mps2;
     n.accel_bias_corr_s = g.accel_corr_time_s;
     n.init_gyro_bias_std_radps = std::hypot(g.gyro_bias_std_radps, g.gyro_bias_instability_radps);
-    n.init_accel_bias_std_mps2 = std::hypot(g.accel_bias_std_mps2, g.accel_bias_instability_mps2);
+    // No state models the accelerometer axes' misalignment; under gravity (a level ground vehicle,
+    // a hover) it reads as a constant bias on the horizontal axes, misalignment x g (10 mrad: 10 mg
+    // for the consumer grade, as large as its bias), so the bias std takes it in (and so the
+    // roll/pitch std of the levelling below).
+    n.init_accel_bias_std_mps2 = std::hypot(std::hypot(g.accel_bias_std_mps2, g.accel_bias_instability_mps2),
+                                            g.accel_misalign_std_rad * core::g0_mps2);
     n.gyro_scale_std = n.init_gyro_scale_std = g.gyro_scale_std;
     n.accel_scale_std = n.init_accel_scale_std = g.accel_scale_std;
     n.gyro_scale_corr_s = n.accel_scale_corr_s = 3600.0;

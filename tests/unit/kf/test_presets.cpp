@@ -21,9 +21,11 @@ TEST_CASE("every nav-sim IMU grade has a filter preset with its noise parameters
         CHECK(n.accel_bias_std_mps2 == Approx(g.accel_bias_instability_mps2).margin(1e-15));
         CHECK(n.gyro_bias_corr_s == g.gyro_corr_time_s);
         CHECK(n.accel_bias_corr_s == g.accel_corr_time_s);
-        // Turn-on std: the constant bias and the Gauss-Markov part (which nav-sim starts in steady state).
+        // Turn-on std: the constant bias and the Gauss-Markov part (which nav-sim starts in steady state);
+        // for the accelerometers also the axes' misalignment under gravity, which no state models.
         CHECK(n.init_gyro_bias_std_radps == Approx(std::hypot(g.gyro_bias_std_radps, g.gyro_bias_instability_radps)).margin(1e-15));
-        CHECK(n.init_accel_bias_std_mps2 == Approx(std::hypot(g.accel_bias_std_mps2, g.accel_bias_instability_mps2)).margin(1e-15));
+        const double b = std::hypot(g.accel_bias_std_mps2, g.accel_bias_instability_mps2);
+        CHECK(n.init_accel_bias_std_mps2 == Approx(std::hypot(b, g.accel_misalign_std_rad * core::g0_mps2)).margin(1e-15));
         CHECK(n.init_gyro_scale_std == Approx(g.gyro_scale_std).margin(1e-15));
         CHECK(n.init_accel_scale_std == Approx(g.accel_scale_std).margin(1e-15));
         // Levelling leaves b_a / g of tilt.
