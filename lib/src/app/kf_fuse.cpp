@@ -62,6 +62,12 @@ void apply_config(const std::string& path, kf::Noise& n, KfFuseOptions& o) {
         else if (k == "accel_scale_ppm") n.init_accel_scale_std = num() * 1e-6;
         else if (k == "gyro_misalign_mrad") n.gyro_misalign_std_rad = num() * 1e-3;
         else if (k == "gyro_scale_noise_ppm") n.gyro_scale_noise_std = num() * 1e-6;
+        else if (k == "accel_misalign_mrad") n.accel_misalign_std_rad = num() * 1e-3;
+        else if (k == "accel_scale_noise_ppm") n.accel_scale_noise_std = num() * 1e-6;
+        else if (k == "accel_force_noise_corr_time_s") {
+            n.accel_force_noise_corr_s = num();
+            if (!(n.accel_force_noise_corr_s > 0.0)) throw core::ConfigError(path, "key \"accel_force_noise_corr_time_s\": must be > 0");
+        }
         else if (k == "gyro_rate_noise_corr_time_s") {
             n.gyro_rate_noise_corr_s = num();
             if (!(n.gyro_rate_noise_corr_s > 0.0)) throw core::ConfigError(path, "key \"gyro_rate_noise_corr_time_s\": must be > 0");
@@ -128,12 +134,14 @@ kf::EngineOptions engine_options(KfFuseOptions& opt, core::Reporter& report) {
     report.info(fmt::format(
         "noise: preset {}{}, gyro ARW {:.6g} deg/sqrt(h), VRW {:.6g} m/s/sqrt(h), bias instability {:.6g} deg/h "
         "(tau {:.6g} s) and {:.6g} mg (tau {:.6g} s), turn-on bias std {:.6g} deg/h and {:.6g} mg, unmodelled gyro "
-        "misalignment {:.6g} mrad and scale factor {:.6g} ppm (tau {:.6g} s)",
+        "misalignment {:.6g} mrad and scale factor {:.6g} ppm (tau {:.6g} s), unmodelled accelerometer misalignment "
+        "{:.6g} mrad and scale factor {:.6g} ppm (tau {:.6g} s)",
         opt.preset, opt.config.empty() ? "" : " with " + opt.config, noise.gyro_arw_radpss / core::dpsh2radpss(1.0),
         noise.accel_vrw_mpsss / core::mpssh2mpsss(1.0), core::radps2dph(noise.gyro_bias_std_radps),
         noise.gyro_bias_corr_s, core::mps22mg(noise.accel_bias_std_mps2), noise.accel_bias_corr_s,
         core::radps2dph(noise.init_gyro_bias_std_radps), core::mps22mg(noise.init_accel_bias_std_mps2),
-        noise.gyro_misalign_std_rad * 1e3, noise.gyro_scale_noise_std * 1e6, noise.gyro_rate_noise_corr_s));
+        noise.gyro_misalign_std_rad * 1e3, noise.gyro_scale_noise_std * 1e6, noise.gyro_rate_noise_corr_s,
+        noise.accel_misalign_std_rad * 1e3, noise.accel_scale_noise_std * 1e6, noise.accel_force_noise_corr_s));
     kf::Options& f = eo.filter;
     if (opt.states != 9 && opt.states != 15 && opt.states != 21) {
         throw core::UsageError(fmt::format("--states {}: expected 9, 15 or 21", opt.states));

@@ -100,19 +100,21 @@ void check_noise(const Noise& n) {
                            n.gyro_scale_std, n.accel_scale_std, n.init_pos_std_m, n.init_vel_std_mps,
                            n.init_level_std_rad, n.init_yaw_std_rad, n.init_gyro_bias_std_radps,
                            n.init_accel_bias_std_mps2, n.init_gyro_scale_std, n.init_accel_scale_std,
-                           n.gyro_misalign_std_rad, n.gyro_scale_noise_std};
+                           n.gyro_misalign_std_rad, n.gyro_scale_noise_std, n.accel_misalign_std_rad,
+                           n.accel_scale_noise_std};
     const char* names[] = {"gyro ARW", "accel VRW", "gyro bias instability", "accel bias instability",
                            "gyro scale-factor std", "accel scale-factor std", "initial position std",
                            "initial velocity std", "initial roll/pitch std", "initial yaw std",
                            "initial gyro bias std", "initial accel bias std", "initial gyro scale std",
-                           "initial accel scale std", "gyro misalignment std", "gyro scale-factor noise std"};
+                           "initial accel scale std", "gyro misalignment std", "gyro scale-factor noise std",
+                           "accel misalignment std", "accel scale-factor noise std"};
     for (std::size_t i = 0; i < std::size(stds); ++i) {
         if (!(stds[i] >= 0.0) || !std::isfinite(stds[i])) {
             throw core::UsageError(say("{} {} is not a finite number >= 0", names[i], stds[i]));
         }
     }
     const double taus[] = {n.gyro_bias_corr_s, n.accel_bias_corr_s, n.gyro_scale_corr_s, n.accel_scale_corr_s,
-                           n.gyro_rate_noise_corr_s};
+                           n.gyro_rate_noise_corr_s, n.accel_force_noise_corr_s};
     for (double t : taus) {
         if (!(t > 0.0) || !std::isfinite(t)) throw core::UsageError(say("correlation time {} s is not > 0", t));
     }
@@ -163,6 +165,7 @@ public:
             floor_.template segment<3>(idx::sa_b).setConstant(sq(1e-8));
         }
         rate_noise_ = n.gyro_misalign_std_rad > 0.0 || (!has_scale && n.gyro_scale_noise_std > 0.0);
+        force_noise_ = n.accel_misalign_std_rad > 0.0 || (!has_scale && n.accel_scale_noise_std > 0.0);
         reset_accumulators();
     }
 
@@ -203,6 +206,7 @@ public:
         const double dt = raw.dt_s;
         acc_fn_dt_ += ins_.f_ib_n() * dt;
         if (rate_noise_) accumulate_rate_noise(dt);
+        if (force_noise_) accumulate_force_noise(dt);
         if constexpr (has_bias) {
             const Matrix3d C = ins_.state().q_b_n.toRotationMatrix();
             acc_C_dt_ += C * dt;
@@ -418,8 +422,26 @@ private:
         acc_Qw_ += C * (var * (2.0 * n_.gyro_rate_noise_corr_s * dt)).asDiagonal() * C.transpose();
     }
 
+    /// The accelerometers' counterpart, df = M f_ib_b on the kinematic acceleration a_b = f_ib_b +
+    /// C_n_b g_n (the gravity part, M C_n_b g_n, is constant while the attitude is and reads as a
+    /// bias: the presets' bias std takes it in): per body axis the force error variance
+    /// sigma_s^2 a_i^2 + sigma_m^2 (|a|^2 - a_i^2), white of PSD 2 var tau_c into the velocity.
+    /// A car's 0.3 g turn with 10 mrad of misalignment is 0.03 m/s^2 sideways: 0.24 m/s over an
+    /// 8 s turn, against 0.1 m/s GNSS velocity.
+    void accumulate_force_noise(double dt) {
+        const Matrix3d C = ins_.state().q_b_n.toRotationMatrix();
+        // Standard gravity in place of the normal gravity: at most 0.03 m/s^2 of a, a variance term
+        // m^2 0.03^2 far below the one of a turn, for a cheap inner loop.
+        const Vector3d a = ins_.f_ib_b() + C.row(2).transpose() * core::g0_mps2;
+        const Vector3d a2 = a.cwiseAbs2();
+        const double s2 = has_scale ? 0.0 : sq(n_.accel_scale_noise_std), m2 = sq(n_.accel_misalign_std_rad);
+        const Vector3d var = s2 * a2 + m2 * (Vector3d::Constant(a2.sum()) - a2);
+        acc_Qf_ += C * (var * (2.0 * n_.accel_force_noise_corr_s * dt)).asDiagonal() * C.transpose();
+    }
+
     void reset_accumulators() {
         acc_Qw_.setZero();
+        acc_Qf_.setZero();
         acc_dt_ = 0.0;
         acc_n_ = 0;
         acc_fn_dt_.setZero();
@@ -513,11 +535,13 @@ private:
         MatN Pq = P_;
         Pq.diagonal() += q_half;
         if (rate_noise_) Pq.template block<3, 3>(idx::dphi_n, idx::dphi_n) += 0.5 * acc_Qw_;
+        if (force_noise_) Pq.template block<3, 3>(idx::dvel_n, idx::dvel_n) += 0.5 * acc_Qf_;
         MatN tmp;
         tmp.noalias() = Phi * Pq;
         P_.noalias() = tmp * Phi.transpose();
         P_.diagonal() += q_half;
         if (rate_noise_) P_.template block<3, 3>(idx::dphi_n, idx::dphi_n) += 0.5 * acc_Qw_;
+        if (force_noise_) P_.template block<3, 3>(idx::dvel_n, idx::dvel_n) += 0.5 * acc_Qf_;
         P_ = 0.5 * (P_ + P_.transpose()).eval();
         if (!o_.closed_loop) x_ = (Phi * x_).eval();
         ++counts_.propagations;
@@ -693,6 +717,8 @@ private:
     Matrix3d acc_C_dt_, acc_Cw_dt_, acc_Cf_dt_;
     Matrix3d acc_Qw_;          // rate-proportional attitude noise gathered since the last propagation [rad^2, n]
     bool rate_noise_ = false;  // any (Noise::gyro_misalign_std_rad, gyro_scale_noise_std)
+    Matrix3d acc_Qf_;          // force-proportional velocity noise gathered since the last propagation [m^2/s^2, n]
+    bool force_noise_ = false; // any (Noise::accel_misalign_std_rad, accel_scale_noise_std)
     Counts counts_;
     int rejects_in_row_ = 0;
     // A deque, not a vector: growing a vector copies it, and the copy briefly doubles the largest
@@ -837,6 +863,8 @@ Noise from_grade(const sim::ImuGrade& g) {
     n.gyro_scale_corr_s = n.accel_scale_corr_s = 3600.0;
     n.gyro_misalign_std_rad = g.gyro_misalign_std_rad;
     n.gyro_scale_noise_std = g.gyro_scale_std;
+    n.accel_misalign_std_rad = g.accel_misalign_std_rad;
+    n.accel_scale_noise_std = g.accel_scale_std;
     n.init_level_std_rad = std::max(std::atan(n.init_accel_bias_std_mps2 / core::g0_mps2), core::deg2rad(0.05));
     const double gyrocompass_rad = n.init_gyro_bias_std_radps / (geo::wgs84::omega_ie_radps * std::cos(core::deg2rad(45.0)));
     n.init_yaw_std_rad = std::clamp(gyrocompass_rad, core::deg2rad(0.1), core::deg2rad(5.0));

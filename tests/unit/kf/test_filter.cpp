@@ -339,3 +339,39 @@ TEST_CASE("an unaided filter reports a covariance blow-up", "[kf]") {
     }
     CHECK(threw);
 }
+
+TEST_CASE("unmodelled accelerometer misalignment and scale factor are velocity noise on the kinematic force only", "[kf]") {
+    // Level, yaw 0 (body = NED), 10 s of 200 Hz samples with specific force f; a = f + C_n_b g.
+    auto var_after = [](const Eigen::Vector3d& f_b, double misalign_rad, double scale) {
+        kf::Noise n;
+        n.accel_misalign_std_rad = misalign_rad;
+        n.accel_scale_noise_std = scale;
+        n.accel_force_noise_corr_s = 10.0;
+        auto flt = kf::make_filter({}, n);
+        ins::NavState s0;
+        s0.llh = {0.8, 0.1, 100};
+        flt->init(s0, {});
+        ins::ImuSample s{0.0, 0.005, Eigen::Vector3d::Zero(), f_b};
+        for (int k = 1; k <= 2000; ++k) {
+            s.t_s = k * 0.005;
+            flt->predict(s);
+        }
+        flt->mark_epoch(false);
+        return Eigen::Vector3d(flt->variances().segment<3>(kf::idx::dvel_n));
+    };
+    const double g = core::g0_mps2;
+    const Eigen::Vector3d rest(0, 0, -g), accel(2.0, 0, -g);
+    // At rest the gravity part is the bias's: next to nothing is added (zero rates tilt the INS by
+    // the Earth rate, 0.7 mrad in 10 s, so a few mm/s^2 of a: 2e-7 m^2/s^2 against 0.08 below).
+    CHECK((var_after(rest, 10e-3, 1e-2) - var_after(rest, 0, 0)).cwiseAbs().maxCoeff() < 1e-6);
+    // 2 m/s^2 forward, 10 mrad: sideways and vertical rate-error variance m^2 |a|^2 = 4e-4 (m/s^2)^2,
+    // white of PSD 2 var tau: 2 * 10 s * 4e-4 * 10 s = 0.08 m^2/s^2 after 10 s; none along x.
+    const Eigen::Vector3d d = var_after(accel, 10e-3, 0) - var_after(accel, 0, 0);
+    CHECK(d.x() == Approx(0.0).margin(1e-6));
+    CHECK(d.y() == Approx(0.08).epsilon(0.05));
+    CHECK(d.z() == Approx(0.08).epsilon(0.05));
+    // A 1 % scale factor (no scale states) puts s^2 a_x^2 = 4e-4 along x only.
+    const Eigen::Vector3d e = var_after(accel, 0, 1e-2) - var_after(accel, 0, 0);
+    CHECK(e.x() == Approx(0.08).epsilon(0.05));
+    CHECK(e.y() == Approx(0.0).margin(1e-6));
+}

@@ -66,6 +66,12 @@ struct Noise {
     double gyro_misalign_std_rad = 0.0;             ///< cross-coupling (misalignment) std [rad]
     double gyro_scale_noise_std = 0.0;              ///< scale-factor std, used without scale-factor states [-]
     double gyro_rate_noise_corr_s = 10.0;           ///< correlation time of that rate error, about a turn [s]
+    /// Accelerometer errors with no state, df = M f_ib_b (Groves (2013) eq. 4.17), on the kinematic
+    /// part of the specific force (the part under gravity reads as a bias, which the bias std takes
+    /// in), as force-proportional velocity noise (filter.cpp, accumulate_force_noise); 0 = none.
+    double accel_misalign_std_rad = 0.0;            ///< cross-coupling (misalignment) std [rad]
+    double accel_scale_noise_std = 0.0;             ///< scale-factor std, used without scale-factor states [-]
+    double accel_force_noise_corr_s = 10.0;         ///< correlation time of that force error, about a turn [s]
     // Initial uncertainty.
     double init_pos_std_m = 5.0;                    ///< per axis [m]
     double init_vel_std_mps = 0.5;                  ///< per axis [m/s]
