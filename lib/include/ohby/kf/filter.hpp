@@ -61,12 +61,12 @@ struct Noise {
     double gyro_scale_corr_s = 3600.0;              ///< [s]
     double accel_scale_std = 1e-4;                  ///< [-]
     double accel_scale_corr_s = 3600.0;             ///< [s]
-    /// Gyro errors with no state, dw = M w_ib_b with M constant (Groves (2013) eq. 4.16), as
+    /// Gyro errors with no state, dw = M w_ib_b with M constant (Groves (2013) eq. 4.17), as
     /// rate-proportional attitude noise (filter.cpp, accumulate_rate_noise); 0 = none.
     double gyro_misalign_std_rad = 0.0;             ///< cross-coupling (misalignment) std [rad]
     double gyro_scale_noise_std = 0.0;              ///< scale-factor std, used without scale-factor states [-]
     double gyro_rate_noise_corr_s = 10.0;           ///< correlation time of that rate error, about a turn [s]
-    /// Accelerometer errors with no state, df = M f_ib_b (Groves (2013) eq. 4.17), on the kinematic
+    /// Accelerometer errors with no state, df = M f_ib_b (Groves (2013) eq. 4.16), on the kinematic
     /// part of the specific force (the part under gravity reads as a bias, which the bias std takes
     /// in), as force-proportional velocity noise (filter.cpp, accumulate_force_noise); 0 = none.
     double accel_misalign_std_rad = 0.0;            ///< cross-coupling (misalignment) std [rad]
