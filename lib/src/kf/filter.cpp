@@ -205,16 +205,24 @@ public:
         ins_.update(raw);
         const double dt = raw.dt_s;
         acc_fn_dt_ += ins_.f_ib_n() * dt;
-        if (rate_noise_) accumulate_rate_noise(dt);
-        if (force_noise_) accumulate_force_noise(dt);
+        if (!has_bias && !rate_noise_ && !force_noise_) {
+            finish_sample(dt);
+            return;
+        }
+        const Matrix3d C = ins_.state().q_b_n.toRotationMatrix();  // C_b_n, once per sample
+        if (rate_noise_) accumulate_rate_noise(C, dt);
+        if (force_noise_) accumulate_force_noise(C, dt);
         if constexpr (has_bias) {
-            const Matrix3d C = ins_.state().q_b_n.toRotationMatrix();
             acc_C_dt_ += C * dt;
             if constexpr (has_scale) {
                 acc_Cw_dt_ += C * (ins_.w_ib_b() * dt).asDiagonal();
                 acc_Cf_dt_ += C * (ins_.f_ib_b() * dt).asDiagonal();
             }
         }
+        finish_sample(dt);
+    }
+
+    void finish_sample(double dt) {
         acc_dt_ += dt;
         ++acc_n_;
         ++counts_.samples;
@@ -413,13 +421,10 @@ private:
     /// PSD 2 var tau_c (a first-order Gauss-Markov rate error of correlation time tau_c seen over
     /// times longer than tau_c; tau_c about a turn's length, so the variance after a turn is close
     /// to the constant error's, sigma^2 (turn angle)^2). Resolved in n: C_b_n diag(var) C_b_n^T.
-    void accumulate_rate_noise(double dt) {
-        const Vector3d w = ins_.w_ib_b();
-        const Vector3d w2 = w.cwiseAbs2();
-        const double s2 = has_scale ? 0.0 : sq(n_.gyro_scale_noise_std), m2 = sq(n_.gyro_misalign_std_rad);
-        const Vector3d var = s2 * w2 + m2 * (Vector3d::Constant(w2.sum()) - w2);
-        const Matrix3d C = ins_.state().q_b_n.toRotationMatrix();
-        acc_Qw_ += C * (var * (2.0 * n_.gyro_rate_noise_corr_s * dt)).asDiagonal() * C.transpose();
+    void accumulate_rate_noise(const Matrix3d& C, double dt) {
+        const double s2 = has_scale ? 0.0 : sq(n_.gyro_scale_noise_std);
+        add_coupling_noise(acc_Qw_, C, ins_.w_ib_b(), s2, sq(n_.gyro_misalign_std_rad), n_.gyro_rate_noise_corr_s,
+                           dt);
     }
 
     /// The accelerometers' counterpart, df = M f_ib_b on the kinematic acceleration a_b = f_ib_b +
@@ -428,15 +433,22 @@ private:
     /// sigma_s^2 a_i^2 + sigma_m^2 (|a|^2 - a_i^2), white of PSD 2 var tau_c into the velocity.
     /// A car's 0.3 g turn with 10 mrad of misalignment is 0.03 m/s^2 sideways: 0.24 m/s over an
     /// 8 s turn, against 0.1 m/s GNSS velocity.
-    void accumulate_force_noise(double dt) {
-        const Matrix3d C = ins_.state().q_b_n.toRotationMatrix();
+    void accumulate_force_noise(const Matrix3d& C, double dt) {
         // Standard gravity in place of the normal gravity: at most 0.03 m/s^2 of a, a variance term
         // m^2 0.03^2 far below the one of a turn, for a cheap inner loop.
         const Vector3d a = ins_.f_ib_b() + C.row(2).transpose() * core::g0_mps2;
-        const Vector3d a2 = a.cwiseAbs2();
-        const double s2 = has_scale ? 0.0 : sq(n_.accel_scale_noise_std), m2 = sq(n_.accel_misalign_std_rad);
-        const Vector3d var = s2 * a2 + m2 * (Vector3d::Constant(a2.sum()) - a2);
-        acc_Qf_ += C * (var * (2.0 * n_.accel_force_noise_corr_s * dt)).asDiagonal() * C.transpose();
+        const double s2 = has_scale ? 0.0 : sq(n_.accel_scale_noise_std);
+        add_coupling_noise(acc_Qf_, C, a, s2, sq(n_.accel_misalign_std_rad), n_.accel_force_noise_corr_s, dt);
+    }
+
+    /// Adds to `acc` one sample's noise of an error dx = M x (scale std^2 s2, cross-coupling std^2
+    /// m2 per element, body axes) taken as white of PSD 2 var tau over dt, resolved in n:
+    /// C_b_n diag(var) C_b_n^T with var_i = s2 x_i^2 + m2 (|x|^2 - x_i^2).
+    static void add_coupling_noise(Matrix3d& acc, const Matrix3d& C, const Vector3d& x, double s2, double m2,
+                                   double tau_s, double dt) {
+        const Vector3d x2 = x.cwiseAbs2();
+        const Vector3d var = s2 * x2 + m2 * (Vector3d::Constant(x2.sum()) - x2);
+        acc += C * (var * (2.0 * tau_s * dt)).asDiagonal() * C.transpose();
     }
 
     void reset_accumulators() {
