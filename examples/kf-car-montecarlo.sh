@@ -5,7 +5,8 @@
 # its engine vibrating (1 deg/s, 0.3 m/s^2 rms) and 1 Hz GNSS (1 m / 2 m, 0.1 m/s) with 15 s outages
 # every 60 s (60-75, 120-135, ...). kf-fuse is given only the coarse mounting (--mount-rpy-deg 0 0 90)
 # and fuses it in variants: no aids, --nhc, --nhc --estimate-mount (and with --level-start: the car
-# stands level at the start), and --nhc with the exact mounting
+# stands level at the start; with --level-stops: level in roll at every stop), and --nhc with the
+# exact mounting
 # (a reference); then, the receiver giving positions only (nav-sim --gps-no-vel), without aids,
 # --zupt, --nhc --estimate-mount and --zupt --nhc --estimate-mount. nav-eval scores each run.
 #
@@ -16,11 +17,11 @@
 # --gate (exit 1): the issue's bars: with --nhc --estimate-mount every outage's median max drift
 # <= 5 m and the median mounting error of the observable axes (pitch, yaw) <= 0.5 deg; on
 # position-only GNSS, every aid no worse than without (horizontal RMS and worst outage drift within
-# 5 % + 0.05 m of the no-aid run) on every seed; with --level-start too the median mounting error of
+# 5 % + 0.05 m of the no-aid run) on every seed; with --level-stops too the median mounting error of
 # every axis <= 0.5 deg. --gate-ci (the ctest case, a few seeds and
 # variants): the drift bar, and on position-only GNSS no aid diverging (no run's horizontal RMS
 # above twice the no-aid run's, and the median RMS ratio at most 1.25): the README says what is
-# not met of the full bars; with --level-start the median roll error <= 1 deg. VARIANTS="mount
+# not met of the full bars; with --level-stops the median roll error <= 0.6 deg. VARIANTS="mount
 # pos-none pos-zupt" picks variants, SEEDS="3 18" seeds, SIM_EXTRA more nav-sim options (e.g.
 # "--accel-misalign-mrad 0 0 0 0 0 0 --gyro-misalign-mrad 0 0 0 0 0 0": orthogonal sensor axes),
 # KF_EXTRA more kf-fuse options for every variant.
@@ -60,7 +61,7 @@ th = math.acos(max(-1, min(1, (C[0][0] + C[1][1] + C[2][2] - 1) / 2)))
 k = th / (2 * math.sin(th)) if th > 1e-12 else 0.5
 v = [k * (C[2][1] - C[1][2]), k * (C[0][2] - C[2][0]), k * (C[1][0] - C[0][1])]
 print(*[round(math.degrees(x), 4) for x in v])")
-  for v in ${VARIANTS:-none nhc mount level exact pos-none pos-zupt pos-mount pos-zupt-mount}; do
+  for v in ${VARIANTS:-none nhc mount level stops exact pos-none pos-zupt pos-mount pos-zupt-mount}; do
     in=$w/vel.jsonl
     extra=(--mount-rpy-deg 0 0 90)
     case $v in
@@ -68,6 +69,7 @@ print(*[round(math.degrees(x), 4) for x in v])")
       nhc) extra+=(--nhc) ;;
       mount) extra+=(--nhc --estimate-mount) ;;
       level) extra+=(--nhc --estimate-mount --level-start) ;;
+      stops) extra+=(--nhc --estimate-mount --level-stops) ;;
       exact) extra=(--mount-rpy-deg "$mr" "$mp" "$(python3 -c "print(90 + $my)")" --nhc) ;;
       pos-none) in=$w/pos.jsonl ;;
       pos-zupt) in=$w/pos.jsonl; extra+=(--zupt) ;;
@@ -115,7 +117,7 @@ def mount_error_deg(true_deg, est_deg):
 def pick(v, t):
     return [r for r in rows if r['variant'] == v and r['type'] == t]
 names = {'none': 'no aids', 'nhc': '--nhc', 'mount': '--nhc --estimate-mount',
-         'level': '--nhc --estimate-mount --level-start', 'exact': '--nhc, exact mounting given',
+         'level': '--nhc --estimate-mount --level-start', 'stops': '--nhc --estimate-mount --level-stops', 'exact': '--nhc, exact mounting given',
          'pos-none': 'no aids', 'pos-zupt': '--zupt', 'pos-mount': '--nhc --estimate-mount',
          'pos-zupt-mount': '--zupt --nhc --estimate-mount'}
 fail = []
@@ -134,7 +136,7 @@ for v in names:
     hr = [r['horiz_rms_m'] for r in pick(v, 'eval')]
     print(f'  {"pos only" if v.startswith("pos") else "pos+vel":<9} {names[v]:<32} ' + ' '.join(f'{c:>17}' for c in cells) + f'  {q(hr, .5):9.2f}')
 print('mounting estimated (residual after the coarse 90 deg); error: the rotation C_s_b(true) C_s_b(est)^T, x ~ roll, y ~ pitch, z ~ yaw:')
-for v in [x for x in ('mount', 'level', 'pos-mount', 'pos-zupt-mount') if x in names]:
+for v in [x for x in ('mount', 'level', 'stops', 'pos-mount', 'pos-zupt-mount') if x in names]:
     ev = pick(v, 'eval')
     err = [[abs(x) for x in mount_error_deg(r['truth_mount_deg'], r['mount_deg'][:3])] for r in ev]
     sd = [[r['mount_deg'][3 + i] for i in range(3)] for r in ev]
@@ -145,13 +147,13 @@ for v in [x for x in ('mount', 'level', 'pos-mount', 'pos-zupt-mount') if x in n
         for i, ax in ((1, 'y (pitch)'), (2, 'z (yaw)')):
             if q([e[i] for e in err], .5) > 0.5:
                 fail.append(f'--nhc --estimate-mount: median mounting error {ax} {q([e[i] for e in err], .5):.2f} deg > 0.5 deg')
-    # --level-start gives the roll: the issue's 0.5 deg on every axis (--gate); CI guards what it
-    # reaches (median roll error 0.80 deg over 20 seeds, README) against a regression.
-    if v == 'level':
+    # --level-stops gives the roll: the issue's 0.5 deg on every axis (--gate); CI guards what it
+    # reaches (median roll error 0.39 deg on seeds 1-3, README) against a regression.
+    if v == 'stops':
         for i, ax in ((0, 'x (roll)'), (1, 'y (pitch)'), (2, 'z (yaw)')):
-            bar = 1.0 if ci else 0.5
+            bar = 0.6 if ci else 0.5
             if (i == 0 or not ci) and q([e[i] for e in err], .5) > bar:
-                fail.append(f'--nhc --estimate-mount --level-start: median mounting error {ax} {q([e[i] for e in err], .5):.2f} deg > {bar} deg')
+                fail.append(f'--nhc --estimate-mount --level-stops: median mounting error {ax} {q([e[i] for e in err], .5):.2f} deg > {bar} deg')
 print('position-only GNSS, each aid against no aids, per seed (worse: by more than 5 % + 0.05 m):')
 base = {r['seed']: r for r in pick('pos-none', 'eval')}
 base_out = {}

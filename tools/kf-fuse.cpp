@@ -102,7 +102,8 @@ int main(int argc, char** argv) {
     a->add_flag("--nhc", opt.nhc, "Non-holonomic constraint: no sideways or vertical body velocity (ground vehicles)");
     a->add_flag("--estimate-mount", opt.estimate_mount,
                 "With --nhc: estimate the IMU-to-body misalignment left after --mount-rpy-deg (3 states; the roll about "
-                "the body x axis is not observable); estimate and std on stderr at the end, attitude output in body axes");
+                "the body x axis is not observable by the constraint: --level-stops, --level-start give it); estimate "
+                "and std on stderr at the end, attitude output in body axes");
     a->add_option("--mount-std-deg", opt.mount_std_deg, "Initial std of the misalignment per axis [deg]")
         ->capture_default_str()->check(CLI::Range(0.01, 30.0));
     a->add_flag("--level-start", opt.level_start,
@@ -111,6 +112,13 @@ int main(int argc, char** argv) {
                 "way to the roll, which no velocity constraint observes");
     a->add_option("--level-start-std-deg", opt.level_start_std_deg,
                   "How level the vehicle stands with --level-start: std of its roll and pitch there [deg]")
+        ->capture_default_str()->check(CLI::Range(0.01, 10.0));
+    a->add_flag("--level-stops", opt.level_stops,
+                "With --estimate-mount: the vehicle stands level in roll at every stop (still for 2 s and slow), so "
+                "the filter's roll there is the mounting's; one gated update per stop (a banked stop is rejected and "
+                "named on stderr); with --level-start too, the start's roll and pitch");
+    a->add_option("--level-stops-std-deg", opt.level_stops_std_deg,
+                  "The road's bank at a stop with --level-stops, std [deg] (a road crowned at 2 % is 1.1 deg)")
         ->capture_default_str()->check(CLI::Range(0.01, 10.0));
     a->add_option("--health", opt.health,
                   "When the gnss disagrees with the filter (rejections in a row, a high median NIS): recover (warn once "

@@ -206,6 +206,7 @@ kf::EngineOptions engine_options(KfFuseOptions& opt, core::Reporter& report) {
     eo.aids.estimate_mount = opt.estimate_mount;
     eo.aids.mount_std_rad = deg2rad(opt.mount_std_deg);
     if (opt.level_start) eo.aids.level_start_std_rad = deg2rad(opt.level_start_std_deg);
+    if (opt.level_stops) eo.aids.level_stops_std_rad = deg2rad(opt.level_stops_std_deg);
     eo.gnss.std_scale = opt.gps_std_scale;
     eo.gnss.std_floor_m = opt.gps_std_floor_m;
     eo.gnss.float_factor = opt.gps_float_factor;

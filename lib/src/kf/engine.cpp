@@ -37,6 +37,9 @@ Engine::Engine(EngineOptions o, core::Reporter& report) : o_(std::move(o)), repo
     if (o_.aids.level_start_std_rad > 0 && !o_.aids.estimate_mount) {
         throw core::UsageError("--level-start needs --estimate-mount: it gives the mounting's roll and pitch");
     }
+    if (o_.aids.level_stops_std_rad > 0 && !o_.aids.estimate_mount) {
+        throw core::UsageError("--level-stops needs --estimate-mount: it gives the mounting's roll");
+    }
     filter_ = make_filter(o_.filter, o_.noise);  // checks the options before any input is read
     if (o_.aids.zupt) add_aid(make_zupt_aid(o_.aids));
     if (o_.aids.nhc) {
@@ -347,6 +350,13 @@ void Engine::finish() {
     if (recoveries_ > 0) {
         report_.warn(say("health: the filter was re-initialised from the gnss {} time(s)", recoveries_));
     }
+    if (started_ && o_.aids.level_stops_std_rad > 0) {
+        report_.warn(say("--level-stops: levelled on {} stop(s), {} rejected as not level{}", level_stops_used_,
+                         level_stops_rejected_, level_stops_used_ + level_stops_rejected_ == 0
+                             ? say(" (no stop of {} s still and below {} m/s: the mounting's roll is the prior's)",
+                                   o_.aids.level_settle_s, o_.aids.zupt_speed_mps)
+                             : std::string()));
+    }
     if (started_ && !yaw_known_) {
         report_.warn(say("the yaw was never known: no fix reported, nor did the positions show, a speed above {} m/s "
                          "(--yaw-speed-mps); the heading is a guess with a 60 deg std", o_.init.yaw_speed_mps));
@@ -488,32 +498,77 @@ void Engine::align(const ins::ImuSample& s) {
 /// H_dphi = C_s_b C_n_s [e_d x], H_rho = [u_b x] J_l(rho), rows x and y. It ties the mounting's
 /// roll and pitch to the levelled attitude (whose error, the accelerometer bias over g, stays
 /// correlated with them): the NHC cannot observe the roll (NhcAid).
-void Engine::update_level_start() {
+///
+/// --level-stops (at_stop): the same model at every stop, row y only (the body's roll; a stop on a
+/// hill has the road's pitch, which the NHC observes on the move), gated: a stop on a banked road
+/// is rejected. At a stop after the turns the filter's roll is better known than the levelling's
+/// (the accelerometer bias is then observable), and the stops are independent draws of the road's
+/// bank: the roll's accuracy grows with the stops, to the road's mean bank (a crowned road's
+/// 1-2 %, 0.6-1.1 deg, is a bias of the side the vehicle drives on).
+void Engine::update_level(bool at_stop) {
     const ins::NavState& st = filter_->ins().state();
     const int k = filter_->extra_offset() + mount_index_;
     const Eigen::Vector3d rho = filter_->extra_estimates().segment<3>(mount_index_);
     const Eigen::Matrix3d C_n_b = math::rotvec_to_dcm(rho) * math::quat_to_dcm(st.q_b_n).transpose();
     const Eigen::Vector3d e_d(0.0, 0.0, 1.0), u_b = C_n_b * e_d;
+    const int r0 = at_stop ? 1 : 0, rows = at_stop ? 1 : 2;
     Observation obs;
     obs.name = "level";
+    obs.axes = at_stop ? std::array<const char*, 3>{"y", "", ""} : std::array<const char*, 3>{"x", "y", ""};
     obs.units = {"rad", "rad", "si"};  // x, y of the body's down axis in body axes: about -pitch and roll
-    obs.residual = u_b.head<2>();
-    obs.H = Eigen::MatrixXd::Zero(2, filter_->states());
-    obs.H.block<2, 3>(0, idx::dphi_n) = (C_n_b * math::skew(e_d)).topRows<2>();
-    obs.H.block<2, 3>(0, k) = (math::skew(u_b) * so3_left_jacobian(rho)).topRows<2>();
-    const double sd = o_.aids.level_start_std_rad;
-    obs.R = Eigen::Vector2d::Constant(sd * sd);
-    log(filter_->update(obs));
+    obs.residual = u_b.segment(r0, rows);
+    obs.H = Eigen::MatrixXd::Zero(rows, filter_->states());
+    obs.H.block(0, idx::dphi_n, rows, 3) = (C_n_b * math::skew(e_d)).middleRows(r0, rows);
+    obs.H.block(0, k, rows, 3) = (math::skew(u_b) * so3_left_jacobian(rho)).middleRows(r0, rows);
+    const double sd = at_stop ? o_.aids.level_stops_std_rad : o_.aids.level_start_std_rad;
+    obs.R = Eigen::VectorXd::Constant(rows, sd * sd);
+    obs.gated = at_stop;
+    const UpdateInfo i = filter_->update(obs);
+    log(i);
     const Solution s = filter_->solution();
-    report_.warn(say("--level-start: the body taken as level at t = {} s (std {:.3g} deg): mounting x {:.3f} deg, "
-                     "y {:.3f} deg (std {:.3g}, {:.3g} deg)", st.t_s, rad2deg(sd), rad2deg(s.extra[mount_index_]),
-                     rad2deg(s.extra[mount_index_ + 1]), rad2deg(s.extra_std[mount_index_]),
-                     rad2deg(s.extra_std[mount_index_ + 1])));
+    if (!at_stop) {
+        report_.warn(say("--level-start: the body taken as level at t = {} s (std {:.3g} deg): mounting x {:.3f} deg, "
+                         "y {:.3f} deg (std {:.3g}, {:.3g} deg)", st.t_s, rad2deg(sd), rad2deg(s.extra[mount_index_]),
+                         rad2deg(s.extra[mount_index_ + 1]), rad2deg(s.extra_std[mount_index_]),
+                         rad2deg(s.extra_std[mount_index_ + 1])));
+    } else if (i.accepted) {
+        ++level_stops_used_;
+        report_.info(say("--level-stops: the body taken as level in roll at the stop at t = {} s (std {:.3g} deg): "
+                         "mounting x {:.3f} deg (std {:.3g} deg)", st.t_s, rad2deg(sd), rad2deg(s.extra[mount_index_]),
+                         rad2deg(s.extra_std[mount_index_])));
+    } else {
+        ++level_stops_rejected_;
+        report_.warn(say("--level-stops: the stop at t = {} s is not level (the body's roll {:.2f} deg off, std {:.3g} "
+                         "deg, NIS {:.1f} above the gate {:.1f}): not used", st.t_s, rad2deg(-i.innovation(0)),
+                         i.innovation_std(0) * rad2deg(1.0), i.nis, i.gate));
+    }
+}
+
+/// --level-stops: one level update per stop, once the vehicle has stood still (the IMU) and slow
+/// (the gnss and the filter, MotionEvidence::slow) for level_settle_s. A stop ends when the speeds
+/// have said "moving" for level_settle_s, not when the IMU's stillness test or one noisy gnss speed
+/// flickers (one stop's bank is one draw).
+void Engine::level_at_stops(const ins::ImuSample& s) {
+    if (!motion_.slow(*filter_, o_.aids.zupt_speed_mps, o_.aids.zupt_gps_age_s)) {
+        stop_s_ = 0.0;
+        moving_s_ += s.dt_s;
+        if (moving_s_ >= o_.aids.level_settle_s) stop_levelled_ = false;
+        return;
+    }
+    moving_s_ = 0.0;
+    if (!motion_.still_now) {
+        stop_s_ = 0.0;
+        return;
+    }
+    stop_s_ += s.dt_s;
+    if (stop_levelled_ || stop_s_ < o_.aids.level_settle_s) return;
+    stop_levelled_ = true;
+    update_level(true);
 }
 
 void Engine::start(const ins::NavState& st, const ins::ImuErrors& e, bool yaw_known) {
     filter_->init(st, e);
-    if (o_.aids.level_start_std_rad > 0) update_level_start();
+    if (o_.aids.level_start_std_rad > 0) update_level(false);
     init_imu_ = e;
     started_ = true;
     aligning_ = false;
@@ -562,6 +617,7 @@ void Engine::predict(const ins::ImuSample& s) {
             a->after_sample(ctx, scratch_);
             for (const UpdateInfo& i : scratch_) log(i);
         }
+        if (o_.aids.level_stops_std_rad > 0) level_at_stops(s);
     }
     if (filter_->ins().state().t_s + 1e-9 >= next_out_t_) output();
 }

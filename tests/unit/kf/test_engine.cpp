@@ -166,6 +166,56 @@ TEST_CASE("engine: --nhc --estimate-mount finds the yaw and pitch of a car's IMU
     }
 }
 
+TEST_CASE("engine: --level-stops gives the mounting's roll at a stop, and a stop that is not level is rejected", "[kf][engine]") {
+    const sim::Motion m = car(true);  // level throughout: the stop's body roll is 0
+    kftest::SensorModel sm = industrial();
+    kftest::Data d = kftest::simulate(m, 100.0, sm);
+    const Eigen::Matrix3d C_s_b = math::euler_to_dcm({deg2rad(3.0), deg2rad(-3.0), deg2rad(4.0)});
+    for (ins::ImuSample& s : d.imu) {
+        s.w_ib_b = C_s_b.transpose() * s.w_ib_b;
+        s.f_ib_b = C_s_b.transpose() * s.f_ib_b;
+    }
+    const Vector3d truth = math::dcm_to_rotvec(C_s_b);
+    {
+        Collect rep;
+        kf::EngineOptions o = options_from_truth(d.truth[0], Eigen::Matrix3d::Identity());  // coarse: the body's
+        o.aids.nhc = true;
+        o.aids.estimate_mount = true;
+        o.aids.level_stops_std_rad = deg2rad(0.5);
+        kf::Engine e(o, rep);
+        run(e, d, true);
+        const auto est = e.mount_estimate();
+        REQUIRE(est);
+        const Vector3d err = est->first - truth;
+        INFO("mounting error " << err.transpose() * 57.2958 << " deg, std " << est->second.transpose() * 57.2958 << " deg");
+        CHECK(std::abs(err.x()) < deg2rad(0.5));  // 3 deg without (the prior's 5 deg std)
+        CHECK(est->second.x() < deg2rad(0.6));
+        CHECK(std::abs(err.x()) < 3.5 * est->second.x());
+        CHECK_FALSE(rep.said("is not level"));
+        CHECK(rep.said("--level-stops: levelled on 1 stop(s), 0 rejected"));  // the one stop, once
+    }
+    {
+        // The mounting's roll said to be known to 0.2 deg, and 0: the stop reads 3 deg of roll.
+        Collect rep;
+        kf::EngineOptions o = options_from_truth(d.truth[0], Eigen::Matrix3d::Identity());
+        o.aids.nhc = true;
+        o.aids.estimate_mount = true;
+        o.aids.mount_std_rad = deg2rad(0.2);
+        o.aids.level_stops_std_rad = deg2rad(0.5);
+        kf::Engine e(o, rep);
+        const Eigen::Matrix3d C_roll = math::euler_to_dcm({deg2rad(3.0), 0.0, 0.0});
+        kftest::Data dr = kftest::simulate(m, 100.0, sm);
+        for (ins::ImuSample& s : dr.imu) {
+            s.w_ib_b = C_roll.transpose() * s.w_ib_b;
+            s.f_ib_b = C_roll.transpose() * s.f_ib_b;
+        }
+        run(e, dr, true);
+        CHECK(rep.said("--level-stops: the stop at t = "));
+        CHECK(rep.said("is not level"));
+        CHECK(rep.said("--level-stops: levelled on 0 stop(s), 1 rejected"));
+    }
+}
+
 TEST_CASE("engine: ZUPT with position-only fixes fires at the stop only, never on the cruise", "[kf][engine]") {
     for (bool stop : {false, true}) {
         const sim::Motion m = car(stop);

@@ -41,6 +41,8 @@ struct KfFuseOptions {
     double mount_std_deg = 5.0;           ///< their initial std [deg]
     bool level_start = false;             ///< the vehicle stood level at the start (mounting roll and pitch)
     double level_start_std_deg = 0.3;     ///< how level, std per axis [deg]
+    bool level_stops = false;             ///< ... and in roll at every stop (the mounting's roll)
+    double level_stops_std_deg = 0.5;     ///< the road's bank at a stop, std [deg]
     std::string init_source = "auto";     ///< auto (ins-run's nav record, else given or aligned), nav, align
     double align_s = 30.0;                ///< longest still window to level on (found at the start) [s]
     double align_min_s = 2.0;             ///< shortest still window that motion may end [s]

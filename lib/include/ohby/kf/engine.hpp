@@ -79,6 +79,11 @@ struct AidOptions {
     /// > 0: the vehicle stood level during the alignment window, within this std per axis (the
     /// mounting's roll and pitch from the levelled IMU; needs estimate_mount) [rad]
     double level_start_std_rad = 0.0;
+    /// > 0: the vehicle also stands level in roll at every stop (still and slow for level_settle_s;
+    /// the road's bank within this std; the pitch is the road's slope, which the NHC observes),
+    /// one gated update per stop (the mounting's roll; needs estimate_mount) [rad]
+    double level_stops_std_rad = 0.0;
+    double level_settle_s = 2.0;   ///< a stop this long is levelled on (the suspension settled) [s]
 };
 
 /// The health monitor over the normalised innovations (docs/kf-fuse.md, HEALTH).
@@ -224,7 +229,8 @@ private:
     void try_start(const ins::ImuSample& s);
     void align(const ins::ImuSample& s);
     void start(const ins::NavState& st, const ins::ImuErrors& e, bool yaw_known);
-    void update_level_start();
+    void update_level(bool at_stop);
+    void level_at_stops(const ins::ImuSample& s);
     void step(ins::ImuSample s);
     void predict(const ins::ImuSample& s);
     void apply_fix(const Fix& f);
@@ -247,6 +253,10 @@ private:
     /// The body frame's solution from the filter's (estimated mounting), else `s` itself.
     Solution to_body(const Solution& s) const;
     int mount_index_ = -1;   ///< index of the mounting among the extra states
+    double stop_s_ = 0.0;     ///< how long the vehicle has stood (level_stops) [s]
+    double moving_s_ = 0.0;   ///< how long the speeds have said it moves (level_stops) [s]
+    bool stop_levelled_ = false;  ///< this stop's level update is done
+    std::size_t level_stops_used_ = 0, level_stops_rejected_ = 0;
     void log(const UpdateInfo& i);
 
     EngineOptions o_;
