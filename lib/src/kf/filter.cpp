@@ -468,7 +468,7 @@ private:
         ep.P_prior = P_;
         ep.P_post = P_;
         ep.x_post = x_;
-        ep.correction.setZero();
+        ep.correction = VecN::Zero(ns_);  // sized: with extra states VecN is dynamic (setZero() kept it empty)
         ep.nav = ins_.state();
         ep.imu = est_;
         ep.extra = extra_est_;
