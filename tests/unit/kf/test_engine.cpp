@@ -2,6 +2,7 @@
 // position-only GNSS, the health monitor, and the still window found at the start.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -214,6 +215,54 @@ TEST_CASE("engine: --level-stops gives the mounting's roll at a stop, and a stop
         CHECK(rep.said("is not level"));
         CHECK(rep.said("--level-stops: levelled on 0 stop(s), 1 rejected"));
     }
+}
+
+TEST_CASE("engine: the smoother runs with extra states (the mounting) and beats the forward filter", "[kf][engine]") {
+    // The dynamic-size filter (extra states) once left the smoother's correction vector empty: a
+    // crash or garbage (kf-fuse case smoother-with-extra-states; this one runs under the sanitizers).
+    const sim::Motion m = car(true);
+    kftest::SensorModel sm = industrial();
+    kftest::Data d = kftest::simulate(m, 100.0, sm);
+    const Eigen::Matrix3d C_s_b = math::euler_to_dcm({deg2rad(2.0), deg2rad(-3.0), deg2rad(4.0)});
+    for (ins::ImuSample& s : d.imu) {
+        s.w_ib_b = C_s_b.transpose() * s.w_ib_b;
+        s.f_ib_b = C_s_b.transpose() * s.f_ib_b;
+    }
+    // Position-only fixes and a 30 s gap.
+    d.gps.erase(std::remove_if(d.gps.begin(), d.gps.end(), [](const kf::GpsFix& f) { return f.t_s > 60 && f.t_s < 90; }),
+                d.gps.end());
+    double rms[2] = {0.0, 0.0};
+    for (int smooth = 0; smooth < 2; ++smooth) {
+        Collect rep;
+        kf::EngineOptions o = options_from_truth(d.truth[0], C_s_b);
+        o.aids.nhc = true;
+        o.aids.estimate_mount = true;
+        o.aids.level_stops_std_rad = deg2rad(0.5);
+        o.init.restart_at_yaw = false;
+        o.filter.smoother = smooth == 1;
+        kf::Engine e(o, rep);
+        std::vector<kf::Solution> sols;
+        run(e, d, false, &sols);
+        if (smooth == 1) {
+            REQUIRE(sols.empty());  // nothing until smooth()
+            e.on_nav = [&](const kf::Solution& x) { sols.push_back(x); };  // run()'s captured its locals
+            e.smooth();
+        }
+        REQUIRE(sols.size() > 100);
+        // Horizontal error against the truth at the output epochs (truth at 100 Hz: nearest sample).
+        double sum = 0.0;
+        for (const kf::Solution& s : sols) {
+            const auto it = std::lower_bound(d.truth.begin(), d.truth.end(), s.nav.t_s - 1e-6,
+                                             [](const kftest::Truth& t, double x) { return t.t_s < x; });
+            REQUIRE(it != d.truth.end());
+            const Vector3d dn = kftest::ned_error(s.nav.llh, it->llh);
+            REQUIRE(dn.allFinite());
+            sum += dn.head<2>().squaredNorm();
+        }
+        rms[smooth] = std::sqrt(sum / static_cast<double>(sols.size()));
+    }
+    INFO("horizontal RMS forward " << rms[0] << " m, smoothed " << rms[1] << " m");
+    CHECK(rms[1] < 0.8 * rms[0]);
 }
 
 TEST_CASE("engine: ZUPT with position-only fixes fires at the stop only, never on the cruise", "[kf][engine]") {
