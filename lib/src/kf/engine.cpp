@@ -486,8 +486,16 @@ void Engine::align(const ins::ImuSample& s) {
     start(st, e0, yaw_known);
     // The samples read after the window's end (the block that moved) are integrated from there.
     const std::vector<ins::ImuSample> after = finder_->after();
+    const bool ended_by_motion = !finder_->ended_by().empty();
     finder_.reset();
-    for (const ins::ImuSample& x : after) step(x);
+    // The finder saw those samples move: the aids' stillness test, whose per-block test may miss a
+    // slow start under vibration, begins its next still stretch after them (it took them for still
+    // and fired a ZUPT at the finder's "motion at 21.1 s" on a car creeping off at 0.2 m/s, seed 17
+    // of the car montecarlo).
+    for (const ins::ImuSample& x : after) {
+        step(x);
+        if (ended_by_motion) motion_.still.moved();
+    }
 }
 
 /// --level-start: the vehicle stood level at the initial epoch (in the alignment window, as

@@ -312,6 +312,54 @@ TEST_CASE("engine: health monitor warns once and re-initialises a filter given a
     CHECK(std::abs(yaw_err) < deg2rad(2.0));
 }
 
+TEST_CASE("engine: no ZUPT on the samples the still-window finder saw move (a slow start under vibration)", "[kf][engine]") {
+    // 100 Hz, level, heading north: still with a 25 Hz vibration (1 deg/s, 0.5 m/s^2 per axis) for
+    // 20 s, then pulling away at up to 1.2 m/s^2 (a smoothstep over 3 s). The finder sees the
+    // motion at 22.2 s (window 0-21.2 s); the aids' per-block stillness test, on the vibration,
+    // took the samples after the window for still and fired a ZUPT at 21.8 s before the fix. No
+    // GNSS: the filter's own speed, still 0 from the alignment, says slow.
+    Collect rep;
+    kf::EngineOptions o;
+    o.noise.gyro_arw_radpss = core::dpsh2radpss(0.3);
+    o.noise.accel_vrw_mpsss = core::mpssh2mpsss(0.05);
+    o.init.llh = geo::Llh{deg2rad(47.0), deg2rad(8.0), 400.0};
+    o.init.yaw_rad = 0.0;
+    o.aids.zupt = true;
+    kf::Engine e(o, rep);
+    std::vector<double> zupt_t;
+    e.on_update = [&](const kf::UpdateInfo& i) {
+        if (i.kind == kf::Measurement::zupt) zupt_t.push_back(i.t_s);
+    };
+    const double dt = 0.01, pi = 3.141592653589793;
+    const double g = geo::normal_gravity_mps2(deg2rad(47.0), 400.0);
+    for (int k = 0; k < 100 * 30; ++k) {
+        const double t = (k + 1) * dt;
+        ins::ImuSample s;
+        s.t_s = t;
+        s.dt_s = dt;
+        s.f_ib_b = Vector3d(0, 0, -g);
+        s.w_ib_b = Vector3d::Zero();
+        for (int i = 0; i < 3; ++i) {
+            s.w_ib_b[i] += deg2rad(1.0) * std::sin(2 * pi * 25 * t + i);
+            s.f_ib_b[i] += 0.5 * std::sin(2 * pi * 25 * t + 2 * i);
+        }
+        if (t > 20.0) {
+            const double x = std::min((t - 20.0) / 3.0, 1.0);
+            s.f_ib_b.x() += 1.2 * x * x * x * (10 - 15 * x + 6 * x * x);
+        }
+        e.imu(s);
+    }
+    e.finish();
+    for (const std::string& m : rep.warnings) UNSCOPED_INFO(m);
+    REQUIRE(rep.said("motion at t = "));
+    const std::string& w = rep.warnings.front();
+    const double motion_t = std::stod(w.substr(w.find("motion at t = ") + 14));
+    INFO(w);
+    INFO("first zupt at " << (zupt_t.empty() ? -1.0 : zupt_t.front()) << " s");
+    CHECK(motion_t > 20.0);
+    for (double t : zupt_t) CHECK_FALSE((t > 20.0 && t < motion_t + 0.5 - 1e-9));
+}
+
 TEST_CASE("still window: found after a handled start, ended before a smooth motion, vibration measured", "[ins][engine]") {
     // 200 Hz: handled (rotating at 5 deg/s) for 2 s, then still with white noise and a 25 Hz
     // vibration for 12 s, then a smooth turn-on of a rotation.

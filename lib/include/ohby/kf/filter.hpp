@@ -284,6 +284,14 @@ public:
     /// INS state after it, whose attitude and position give the specific force at rest,
     /// C_n_b^T (0, 0, -g), at each block's end.
     bool add(const Eigen::Vector3d& w_ib_b, const Eigen::Vector3d& f_ib_b, double dt_s, const ins::NavState& nav);
+    /// Other evidence saw motion now (the still window found at the start ended by motion): the
+    /// next still stretch begins after it, not with the samples that moved.
+    void moved() {
+        still_s_ = 0.0;
+        still_ = false;
+        sum_w_.setZero();
+        sum_f_.setZero();
+    }
     /// Mean rate over the current still stretch [rad/s, b].
     Eigen::Vector3d mean_w_ib_b() const { return still_s_ > 0 ? Eigen::Vector3d(sum_w_ / still_s_) : Eigen::Vector3d::Zero(); }
     double still_s() const { return still_s_; }
