@@ -99,7 +99,10 @@ int main(int argc, char** argv) {
     a->add_option("--zupt-gps-age-s", opt.zupt_gps_age_s,
                   "The GPS speed test applies while the last fix is younger than this; in longer gaps the IMU decides [s]")
         ->capture_default_str()->check(ohby::cli::positive);
-    a->add_flag("--nhc", opt.nhc, "Non-holonomic constraint: no sideways or vertical body velocity (ground vehicles)");
+    a->add_flag("--nhc", opt.nhc,
+                "Non-holonomic constraint: no sideways or vertical body velocity (ground vehicles); the IMU's axes "
+                "(after --mount-rpy-deg) are taken for the body's: add --estimate-mount unless the mounting is known "
+                "to a fraction of a degree (1 deg is 0.2 m/s sideways at 12 m/s)");
     a->add_flag("--estimate-mount", opt.estimate_mount,
                 "With --nhc: estimate the IMU-to-body misalignment left after --mount-rpy-deg (3 states; the roll about "
                 "the body x axis is not observable by the constraint: --level-stops, --level-start give it); estimate "
