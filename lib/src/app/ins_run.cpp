@@ -116,6 +116,8 @@ public:
             if (!header_done) {
                 header_done = true;
                 if (in.reader->has_header()) out_.writer->header().time = in.reader->header().time;
+                // The imu records forwarded are in body axes: which mapping made them so.
+                if (!opt_.drop_imu) put_mount_meta(out_.writer->header(), opt_.axes, opt_.mount_rpy_deg);
             }
             if (auto* imu = std::get_if<rec::Imu>(&r)) {
                 on_imu(*imu, r);

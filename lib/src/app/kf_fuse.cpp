@@ -307,7 +307,14 @@ public:
                     out_.writer->header().time = s->in.reader->header().time;
                     // ins-run's stream: its first nav record (after its alignment window) is the
                     // initial state, with what its user gave it (--init-source align: align again).
-                    if (s->in.reader->header().producer.rfind("ins-run", 0) == 0) engine_.expect_nav_state();
+                    if (s->in.reader->header().producer.rfind("ins-run", 0) == 0) {
+                        engine_.expect_nav_state();
+                        try {
+                            upstream_mount_ = mount_meta(s->in.reader->header());
+                        } catch (const core::DataError& e) {
+                            throw core::DataError(s->in.lines->name() + ": header", e.message());
+                        }
+                    }
                 }
             }
             // Only the position: formatting where() for every record cost 7 % of the run time.
@@ -380,11 +387,20 @@ private:
     std::string mount_total() const {
         const auto m = engine_.mount_estimate();
         if (!m || !opt_.axes.empty()) return {};
-        math::Euler coarse{};
-        if (!opt_.mount_rpy_deg.empty()) coarse = {deg2rad(opt_.mount_rpy_deg[0]), deg2rad(opt_.mount_rpy_deg[1]), deg2rad(opt_.mount_rpy_deg[2])};
-        // w_b = C_s'_b w_s' with w_s' = C_coarse w_s: the sensor's orientation is C_s'_b C_coarse.
-        const math::Euler e = math::dcm_to_euler(math::rotvec_to_dcm(m->first) * math::euler_to_dcm(coarse));
-        return fmt::format("; as --mount-rpy-deg {:.3f} {:.3f} {:.3f}", rad2deg(e.roll_rad), rad2deg(e.pitch_rad), rad2deg(e.yaw_rad));
+        auto C = [](const std::vector<double>& rpy) {
+            return rpy.size() == 3 ? math::euler_to_dcm({deg2rad(rpy[0]), deg2rad(rpy[1]), deg2rad(rpy[2])})
+                                   : Eigen::Matrix3d(Eigen::Matrix3d::Identity());
+        };
+        // w_b = C_s'_b w_s' with w_s' = C_coarse w_in and, on ins-run's stream, w_in = C_up (A w_s):
+        // from the raw sensor axes the orientation is C_s'_b C_coarse C_up after the axis map A.
+        const std::array<double, 3> up = upstream_mount_.rpy_deg.value_or(std::array<double, 3>{0, 0, 0});
+        const math::Euler e = math::dcm_to_euler(math::rotvec_to_dcm(m->first) * C(opt_.mount_rpy_deg) *
+                                                 C({up[0], up[1], up[2]}));
+        const bool upstream = upstream_mount_.rpy_deg || !upstream_mount_.axes.empty();
+        return fmt::format("; as {}--mount-rpy-deg {:.3f} {:.3f} {:.3f}{}",
+                           upstream_mount_.axes.empty() ? "" : "--axes " + upstream_mount_.axes + " ",
+                           rad2deg(e.roll_rad), rad2deg(e.pitch_rad), rad2deg(e.yaw_rad),
+                           upstream ? " on the raw sensor axes (ins-run's mounting included)" : "");
     }
 
     /// The source whose next record is earliest (the main input wins ties and untimed records).
@@ -711,6 +727,7 @@ private:
     const cli::Common& common_;
     core::Reporter& report_;
     kf::Engine engine_;
+    UpstreamMount upstream_mount_;  ///< the mounting ins-run applied upstream (its header)
     kf::MagAidOptions mag_opt_;
     kf::BaroAidOptions baro_opt_;
     kf::MagAid* mag_ = nullptr;    // owned by engine_; null with --no-mag

@@ -2,6 +2,9 @@
 #include "ohby/app/streams.hpp"
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "ohby/core/error.hpp"
 
 namespace ohby::app {
 
@@ -33,5 +36,27 @@ Output open_output(const cli::Common& common, std::string_view tool, std::string
 }
 
 int finish_status(std::size_t skipped) { return skipped > 0 ? 1 : 0; }
+
+void put_mount_meta(rec::Header& h, const std::string& axes, const std::vector<double>& rpy_deg) {
+    if (!axes.empty()) h.meta.emplace_back("imu_axes", nlohmann::json(axes).dump());
+    if (rpy_deg.size() == 3) h.meta.emplace_back("imu_mount_rpy_deg", nlohmann::json(rpy_deg).dump());
+}
+
+UpstreamMount mount_meta(const rec::Header& h) {
+    UpstreamMount m;
+    for (const auto& [key, raw] : h.meta) {
+        const nlohmann::json j = nlohmann::json::parse(raw, nullptr, false);
+        if (key == "imu_axes") {
+            if (!j.is_string()) throw core::DataError("field \"imu_axes\": expected a string such as \"-x,-y,-z\"");
+            m.axes = j.get<std::string>();
+        } else if (key == "imu_mount_rpy_deg") {
+            if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number()) {
+                throw core::DataError("field \"imu_mount_rpy_deg\": expected [roll, pitch, yaw] in degrees");
+            }
+            m.rpy_deg = std::array<double, 3>{j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+        }
+    }
+    return m;
+}
 
 }  // namespace ohby::app

@@ -1,9 +1,12 @@
 // Opening a tool's record input and output from the common options (shared by every app).
 #pragma once
 
+#include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "ohby/cli/common.hpp"
 #include "ohby/core/report.hpp"
@@ -35,5 +38,17 @@ Output open_output(const cli::Common& common, std::string_view tool, std::string
 
 /// 1 when any input skipped records, else 0 (the exit status of a finished run).
 int finish_status(std::size_t skipped);
+
+/// The mounting a tool applied to the imu records it forwards in body axes (ins-run), carried in
+/// its output header as metadata: imu_axes (the --axes map) and imu_mount_rpy_deg ([roll, pitch,
+/// yaw], --mount-rpy-deg), so that a tool downstream (kf-fuse) can state a mounting from the raw
+/// sensor axes.
+struct UpstreamMount {
+    std::string axes;                              ///< "" when none was given
+    std::optional<std::array<double, 3>> rpy_deg;  ///< [deg]
+};
+void put_mount_meta(rec::Header& h, const std::string& axes, const std::vector<double>& rpy_deg);
+/// What put_mount_meta wrote (nothing for other headers); throws core::DataError when malformed.
+UpstreamMount mount_meta(const rec::Header& h);
 
 }  // namespace ohby::app
