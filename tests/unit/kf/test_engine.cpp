@@ -100,6 +100,17 @@ kftest::SensorModel industrial() {
     return sm;
 }
 
+/// The car (car()) simulated with the industrial IMU mounted off the body by C_s_b: it reads
+/// w_s = C_s_b^T w_b, f_s = C_s_b^T f_b.
+kftest::Data mounted_car(bool with_stop, const Eigen::Matrix3d& C_s_b) {
+    kftest::Data d = kftest::simulate(car(with_stop), 100.0, industrial());
+    for (ins::ImuSample& s : d.imu) {
+        s.w_ib_b = C_s_b.transpose() * s.w_ib_b;
+        s.f_ib_b = C_s_b.transpose() * s.f_ib_b;
+    }
+    return d;
+}
+
 kf::EngineOptions options_from_truth(const kftest::Truth& t0, const Eigen::Matrix3d& C_s_b) {
     kf::EngineOptions o;
     o.noise.gyro_arw_radpss = core::dpsh2radpss(0.3);
@@ -129,15 +140,9 @@ TEST_CASE("so3 left Jacobian: exp((phi + d)^) = exp((J d)^) exp(phi^) to first o
 }
 
 TEST_CASE("engine: --nhc --estimate-mount finds the yaw and pitch of a car's IMU mounted 2-4 deg off", "[kf][engine]") {
-    const sim::Motion m = car(false);
-    kftest::SensorModel sm = industrial();
-    kftest::Data d = kftest::simulate(m, 100.0, sm);
-    // The IMU mounted off the body: C_s_b = C(2, -3, 4 deg); it reads w_s = C_s_b^T w_b.
+    // The IMU mounted off the body: C_s_b = C(2, -3, 4 deg).
     const Eigen::Matrix3d C_s_b = math::euler_to_dcm({deg2rad(2.0), deg2rad(-3.0), deg2rad(4.0)});
-    for (ins::ImuSample& s : d.imu) {
-        s.w_ib_b = C_s_b.transpose() * s.w_ib_b;
-        s.f_ib_b = C_s_b.transpose() * s.f_ib_b;
-    }
+    const kftest::Data d = mounted_car(false, C_s_b);
     const Vector3d truth = math::dcm_to_rotvec(C_s_b);
     for (bool velocity : {true, false}) {
         Collect rep;
@@ -168,14 +173,9 @@ TEST_CASE("engine: --nhc --estimate-mount finds the yaw and pitch of a car's IMU
 }
 
 TEST_CASE("engine: --level-stops gives the mounting's roll at a stop, and a stop that is not level is rejected", "[kf][engine]") {
-    const sim::Motion m = car(true);  // level throughout: the stop's body roll is 0
-    kftest::SensorModel sm = industrial();
-    kftest::Data d = kftest::simulate(m, 100.0, sm);
+    // The car is level throughout: the stop's body roll is 0.
     const Eigen::Matrix3d C_s_b = math::euler_to_dcm({deg2rad(3.0), deg2rad(-3.0), deg2rad(4.0)});
-    for (ins::ImuSample& s : d.imu) {
-        s.w_ib_b = C_s_b.transpose() * s.w_ib_b;
-        s.f_ib_b = C_s_b.transpose() * s.f_ib_b;
-    }
+    const kftest::Data d = mounted_car(true, C_s_b);
     const Vector3d truth = math::dcm_to_rotvec(C_s_b);
     {
         Collect rep;
@@ -204,13 +204,7 @@ TEST_CASE("engine: --level-stops gives the mounting's roll at a stop, and a stop
         o.aids.mount_std_rad = deg2rad(0.2);
         o.aids.level_stops_std_rad = deg2rad(0.5);
         kf::Engine e(o, rep);
-        const Eigen::Matrix3d C_roll = math::euler_to_dcm({deg2rad(3.0), 0.0, 0.0});
-        kftest::Data dr = kftest::simulate(m, 100.0, sm);
-        for (ins::ImuSample& s : dr.imu) {
-            s.w_ib_b = C_roll.transpose() * s.w_ib_b;
-            s.f_ib_b = C_roll.transpose() * s.f_ib_b;
-        }
-        run(e, dr, true);
+        run(e, mounted_car(true, math::euler_to_dcm({deg2rad(3.0), 0.0, 0.0})), true);
         CHECK(rep.said("--level-stops: the stop at t = "));
         CHECK(rep.said("is not level"));
         CHECK(rep.said("--level-stops: levelled on 0 stop(s), 1 rejected"));
@@ -220,14 +214,8 @@ TEST_CASE("engine: --level-stops gives the mounting's roll at a stop, and a stop
 TEST_CASE("engine: the smoother runs with extra states (the mounting) and beats the forward filter", "[kf][engine]") {
     // The dynamic-size filter (extra states) once left the smoother's correction vector empty: a
     // crash or garbage (kf-fuse case smoother-with-extra-states; this one runs under the sanitizers).
-    const sim::Motion m = car(true);
-    kftest::SensorModel sm = industrial();
-    kftest::Data d = kftest::simulate(m, 100.0, sm);
     const Eigen::Matrix3d C_s_b = math::euler_to_dcm({deg2rad(2.0), deg2rad(-3.0), deg2rad(4.0)});
-    for (ins::ImuSample& s : d.imu) {
-        s.w_ib_b = C_s_b.transpose() * s.w_ib_b;
-        s.f_ib_b = C_s_b.transpose() * s.f_ib_b;
-    }
+    kftest::Data d = mounted_car(true, C_s_b);
     // Position-only fixes and a 30 s gap.
     d.gps.erase(std::remove_if(d.gps.begin(), d.gps.end(), [](const kf::GpsFix& f) { return f.t_s > 60 && f.t_s < 90; }),
                 d.gps.end());
