@@ -118,8 +118,9 @@ int main(int argc, char** argv) {
         ->capture_default_str()->check(CLI::Range(0.01, 10.0));
     a->add_flag("--level-stops", opt.level_stops,
                 "With --estimate-mount: the vehicle stands level in roll at every stop (still for 2 s and slow), so "
-                "the filter's roll there is the mounting's; one gated update per stop (a banked stop is rejected and "
-                "named on stderr); with --level-start too, the start's roll and pitch");
+                "the filter's roll there is the mounting's; one gated update per stop (once the roll is known, from "
+                "earlier stops or --level-start, a banked stop is rejected and named on stderr; the first takes "
+                "any bank within the gate); with --level-start too, the start's roll and pitch");
     a->add_option("--level-stops-std-deg", opt.level_stops_std_deg,
                   "The road's bank at a stop with --level-stops, std [deg] (a road crowned at 2 % is 1.1 deg)")
         ->capture_default_str()->check(CLI::Range(0.01, 10.0));

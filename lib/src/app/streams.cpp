@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ohby/core/error.hpp"
+#include "ohby/ins/align.hpp"
 
 namespace ohby::app {
 
@@ -49,6 +50,11 @@ UpstreamMount mount_meta(const rec::Header& h) {
         if (key == "imu_axes") {
             if (!j.is_string()) throw core::DataError("field \"imu_axes\": expected a string such as \"-x,-y,-z\"");
             m.axes = j.get<std::string>();
+            try {
+                ins::parse_axis_map(m.axes);
+            } catch (const core::UsageError& e) {
+                throw core::DataError("field \"imu_axes\": " + e.message());
+            }
         } else if (key == "imu_mount_rpy_deg") {
             if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number()) {
                 throw core::DataError("field \"imu_mount_rpy_deg\": expected [roll, pitch, yaw] in degrees");

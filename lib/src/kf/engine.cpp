@@ -351,11 +351,17 @@ void Engine::finish() {
         report_.warn(say("health: the filter was re-initialised from the gnss {} time(s)", recoveries_));
     }
     if (started_ && o_.aids.level_stops_std_rad > 0) {
+        std::string why;
+        if (level_stops_used_ + level_stops_rejected_ == 0) {
+            why = say(" (no stop of {} s still and below {} m/s after the start: the mounting's roll is {})",
+                      o_.aids.level_settle_s, o_.aids.zupt_speed_mps,
+                      o_.aids.level_start_std_rad > 0 ? "--level-start's" : "the prior's");
+        } else if (level_stops_since_reinit_ < level_stops_used_) {
+            why = say("; {} of them after the last re-initialisation, which reset the mounting's std",
+                      level_stops_since_reinit_);
+        }
         report_.warn(say("--level-stops: levelled on {} stop(s), {} rejected as not level{}", level_stops_used_,
-                         level_stops_rejected_, level_stops_used_ + level_stops_rejected_ == 0
-                             ? say(" (no stop of {} s still and below {} m/s: the mounting's roll is the prior's)",
-                                   o_.aids.level_settle_s, o_.aids.zupt_speed_mps)
-                             : std::string()));
+                         level_stops_rejected_, why));
     }
     if (started_ && !yaw_known_) {
         report_.warn(say("the yaw was never known: no fix reported, nor did the positions show, a speed above {} m/s "
@@ -541,6 +547,7 @@ void Engine::update_level(bool at_stop) {
                          rad2deg(s.extra_std[mount_index_ + 1])));
     } else if (i.accepted) {
         ++level_stops_used_;
+        ++level_stops_since_reinit_;
         report_.info(say("--level-stops: the body taken as level in roll at the stop at t = {} s (std {:.3g} deg): "
                          "mounting x {:.3f} deg (std {:.3g} deg)", st.t_s, rad2deg(sd), rad2deg(s.extra[mount_index_]),
                          rad2deg(s.extra_std[mount_index_])));
@@ -557,9 +564,14 @@ void Engine::update_level(bool at_stop) {
 /// have said "moving" for level_settle_s, not when the IMU's stillness test or one noisy gnss speed
 /// flickers (one stop's bank is one draw).
 void Engine::level_at_stops(const ins::ImuSample& s) {
+    // Every 20th sample, as the ZUPT (slow() forms the filter's solution).
+    level_dt_s_ += s.dt_s;
+    if (++level_count_ % 20 != 0) return;
+    const double dt = level_dt_s_;
+    level_dt_s_ = 0.0;
     if (!motion_.slow(*filter_, o_.aids.zupt_speed_mps, o_.aids.zupt_gps_age_s)) {
         stop_s_ = 0.0;
-        moving_s_ += s.dt_s;
+        moving_s_ += dt;
         if (moving_s_ >= o_.aids.level_settle_s) stop_levelled_ = false;
         return;
     }
@@ -568,7 +580,7 @@ void Engine::level_at_stops(const ins::ImuSample& s) {
         stop_s_ = 0.0;
         return;
     }
-    stop_s_ += s.dt_s;
+    stop_s_ += dt;
     if (stop_levelled_ || stop_s_ < o_.aids.level_settle_s) return;
     stop_levelled_ = true;
     update_level(true);
@@ -577,6 +589,10 @@ void Engine::level_at_stops(const ins::ImuSample& s) {
 void Engine::start(const ins::NavState& st, const ins::ImuErrors& e, bool yaw_known) {
     filter_->init(st, e);
     if (o_.aids.level_start_std_rad > 0) update_level(false);
+    // The stand the filter starts at (an alignment window, a parked ins-run start) is not a stop
+    // of --level-stops: it counts from the first drive-off (level_at_stops), so one bank is not
+    // taken twice (with --level-start, or a window that --align-s ended while still standing).
+    stop_levelled_ = true;
     init_imu_ = e;
     started_ = true;
     aligning_ = false;
@@ -782,6 +798,11 @@ void Engine::recover(const Fix& f, const std::string& cause) {
     }
     reinit(st, noise, &init_imu_, false);  // the mounting may be what was wrong
     ++recoveries_;
+    // The mounting's std is the prior's again: the stop the vehicle may stand at counts anew.
+    level_stops_since_reinit_ = 0;
+    stop_levelled_ = false;
+    stop_s_ = 0.0;
+    moving_s_ = 0.0;
     report_.info(say("health: filter re-initialised from the gps fix at t = {} s ({})", f.fix.t_s, cause));
 }
 

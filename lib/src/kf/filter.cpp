@@ -400,7 +400,13 @@ public:
         }
     }
 
-    std::size_t smoother_bytes_per_epoch() const override { return sizeof(Epoch); }
+    std::size_t smoother_bytes_per_epoch() const override {
+        // Dynamic sizes (extra states) keep the matrices on the heap: Phi, P_prior, P_post, x_post,
+        // correction, and the extra estimates.
+        const std::size_t n = static_cast<std::size_t>(ns_);
+        return sizeof(Epoch) + (N == Eigen::Dynamic ? (3 * n * n + 2 * n + static_cast<std::size_t>(extra_est_.size())) * sizeof(double)
+                                                    : static_cast<std::size_t>(extra_est_.size()) * sizeof(double));
+    }
     std::size_t smoother_epochs() const override { return epochs_.size(); }
 
 private:

@@ -340,7 +340,10 @@ TEST_CASE("engine: no ZUPT on the samples the still-window finder saw move (a sl
     e.finish();
     for (const std::string& m : rep.warnings) UNSCOPED_INFO(m);
     REQUIRE(rep.said("motion at t = "));
-    const std::string& w = rep.warnings.front();
+    const auto it = std::find_if(rep.warnings.begin(), rep.warnings.end(),
+                                 [](const std::string& m) { return m.find("motion at t = ") != std::string::npos; });
+    REQUIRE(it != rep.warnings.end());
+    const std::string& w = *it;
     const double motion_t = std::stod(w.substr(w.find("motion at t = ") + 14));
     INFO(w);
     INFO("first zupt at " << (zupt_t.empty() ? -1.0 : zupt_t.front()) << " s");

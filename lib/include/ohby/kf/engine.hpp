@@ -256,7 +256,9 @@ private:
     double stop_s_ = 0.0;     ///< how long the vehicle has stood (level_stops) [s]
     double moving_s_ = 0.0;   ///< how long the speeds have said it moves (level_stops) [s]
     bool stop_levelled_ = false;  ///< this stop's level update is done
-    std::size_t level_stops_used_ = 0, level_stops_rejected_ = 0;
+    std::size_t level_stops_used_ = 0, level_stops_rejected_ = 0, level_stops_since_reinit_ = 0;
+    std::uint64_t level_count_ = 0;  ///< samples seen by level_at_stops
+    double level_dt_s_ = 0.0;        ///< time since its last evaluation [s]
     void log(const UpdateInfo& i);
 
     EngineOptions o_;

@@ -287,6 +287,7 @@ public:
     /// Other evidence saw motion now (the still window found at the start ended by motion): the
     /// next still stretch begins after it, not with the samples that moved.
     void moved() {
+        blocks_.clear();
         still_s_ = 0.0;
         still_ = false;
         sum_w_.setZero();
