@@ -393,10 +393,9 @@ private:
         };
         // w_b = C_s'_b w_s' with w_s' = C_coarse w_in and, on ins-run's stream, w_in = C_up (A w_s):
         // from the raw sensor axes the orientation is C_s'_b C_coarse C_up after the axis map A.
-        const std::array<double, 3> up = upstream_mount_.rpy_deg.value_or(std::array<double, 3>{0, 0, 0});
         const math::Euler e = math::dcm_to_euler(math::rotvec_to_dcm(m->first) * C(opt_.mount_rpy_deg) *
-                                                 C({up[0], up[1], up[2]}));
-        const bool upstream = upstream_mount_.rpy_deg || !upstream_mount_.axes.empty();
+                                                 C(upstream_mount_.rpy_deg));
+        const bool upstream = !upstream_mount_.rpy_deg.empty() || !upstream_mount_.axes.empty();
         return fmt::format("; as {}--mount-rpy-deg {:.3f} {:.3f} {:.3f}{}",
                            upstream_mount_.axes.empty() ? "" : "--axes " + upstream_mount_.axes + " ",
                            rad2deg(e.roll_rad), rad2deg(e.pitch_rad), rad2deg(e.yaw_rad),

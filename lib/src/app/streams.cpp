@@ -59,7 +59,7 @@ UpstreamMount mount_meta(const rec::Header& h) {
             if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number()) {
                 throw core::DataError("field \"imu_mount_rpy_deg\": expected [roll, pitch, yaw] in degrees");
             }
-            m.rpy_deg = std::array<double, 3>{j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+            m.rpy_deg = {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
         }
     }
     return m;

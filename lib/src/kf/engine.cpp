@@ -514,8 +514,8 @@ void Engine::align(const ins::ImuSample& s) {
 /// correlated with them): the NHC cannot observe the roll (NhcAid).
 ///
 /// --level-stops (at_stop): the same model at every stop, row y only (the body's roll; a stop on a
-/// hill has the road's pitch, which the NHC observes on the move), gated: a stop on a banked road
-/// is rejected. At a stop after the turns the filter's roll is better known than the levelling's
+/// hill has the road's pitch, which the NHC observes on the move), gated: once the roll is known
+/// (earlier stops, --level-start) a stop on a banked road is rejected. At a stop after the turns the filter's roll is better known than the levelling's
 /// (the accelerometer bias is then observable), and the stops are independent draws of the road's
 /// bank: the roll's accuracy grows with the stops, to the road's mean bank (a crowned road's
 /// 1-2 %, 0.6-1.1 deg, is a bias of the side the vehicle drives on).

@@ -404,8 +404,9 @@ public:
         // Dynamic sizes (extra states) keep the matrices on the heap: Phi, P_prior, P_post, x_post,
         // correction, and the extra estimates.
         const std::size_t n = static_cast<std::size_t>(ns_);
-        return sizeof(Epoch) + (N == Eigen::Dynamic ? (3 * n * n + 2 * n + static_cast<std::size_t>(extra_est_.size())) * sizeof(double)
-                                                    : static_cast<std::size_t>(extra_est_.size()) * sizeof(double));
+        std::size_t heap = static_cast<std::size_t>(extra_est_.size());
+        if constexpr (N == Eigen::Dynamic) heap += 3 * n * n + 2 * n;
+        return sizeof(Epoch) + heap * sizeof(double);
     }
     std::size_t smoother_epochs() const override { return epochs_.size(); }
 

@@ -1,9 +1,7 @@
 // Opening a tool's record input and output from the common options (shared by every app).
 #pragma once
 
-#include <array>
 #include <memory>
-#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -44,8 +42,8 @@ int finish_status(std::size_t skipped);
 /// yaw], --mount-rpy-deg), so that a tool downstream (kf-fuse) can state a mounting from the raw
 /// sensor axes.
 struct UpstreamMount {
-    std::string axes;                              ///< "" when none was given
-    std::optional<std::array<double, 3>> rpy_deg;  ///< [deg]
+    std::string axes;             ///< "" when none was given
+    std::vector<double> rpy_deg;  ///< roll, pitch, yaw; empty when none was given [deg]
 };
 void put_mount_meta(rec::Header& h, const std::string& axes, const std::vector<double>& rpy_deg);
 /// What put_mount_meta wrote (nothing for other headers); throws core::DataError when malformed.
